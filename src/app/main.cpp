@@ -1,0 +1,54 @@
+// spmhd driver: mpiexec -n N spmhd -options_file options/CASE.opts [options]; -help lists all.
+#include <petscsys.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "core/sim.hpp"
+
+static const char help[] = "spmhd: smoothed particle (magneto)hydrodynamics on PETSc DMSwarm + TS.\n"
+                           "Usage: mpiexec -n N spmhd -options_file options/CASE.opts [-option value ...]\n\n";
+
+namespace {
+// Prints the first error message once, on one line, and lets the error propagate.
+PetscErrorCode OneLineError(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p,
+                            const char *mess, void *ctx) {
+  if (p == PETSC_ERROR_INITIAL) {
+    std::fprintf(stderr, "spmhd: error: %s\n", mess && mess[0] ? mess : "(no message)");
+    std::fflush(stderr);
+  }
+  return n;
+}
+
+PetscErrorCode RunMain() {
+  PetscFunctionBegin;
+  PetscBool help = PETSC_FALSE;
+  PetscCall(PetscOptionsHasHelp(nullptr, &help));
+  spmhd::Sim sim(PETSC_COMM_WORLD);
+  PetscCall(sim.SetFromOptions());
+  if (help) PetscFunctionReturn(0);
+  PetscCall(sim.SetUp());
+  PetscCall(sim.Run());
+  PetscCall(TSViewFromOptions(sim.Ts(), nullptr, "-ts_view"));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "spmhd: done, %" PetscInt_FMT " steps, %" PetscInt64_FMT " RHS evaluations, t = %g\n",
+                        sim.Step(), sim.RhsEvaluations(), (double)sim.Time()));
+  PetscFunctionReturn(0);
+}
+}  // namespace
+
+int main(int argc, char **argv) {
+  PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
+  PetscCall(PetscPushErrorHandler(OneLineError, nullptr));
+  PetscErrorCode ierr = RunMain();
+  if (ierr) {
+    PetscMPIInt size;
+    MPI_Comm_size(PETSC_COMM_WORLD, &size);
+    if (size > 1) MPI_Abort(PETSC_COMM_WORLD, 1);
+    PetscPopErrorHandler();
+    PetscFinalize();
+    return 1;
+  }
+  PetscCall(PetscPopErrorHandler());
+  PetscCall(PetscFinalize());
+  return 0;
+}

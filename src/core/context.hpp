@@ -1,0 +1,71 @@
+// Shared state of one spmhd module instance: run parameters, the packed-state layout, the
+// domain, the DMSwarm/DMDA pair, the halo and the per-RHS work arrays.
+#pragma once
+#include <petscdmda.h>
+#include <petscdmswarm.h>
+#include <petscts.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "kernels/kernels.hpp"
+
+namespace spmhd {
+
+enum class Eos { Adiabatic, Isothermal };
+enum class AvSwitch { None, MM97, CD10 };
+
+// Run parameters of the SPH core; each is a -sph_/-av_/-ac_/-eos_ option (see SetFromOptions).
+struct Params {
+  PetscInt dim = 3;
+  kernels::Type kernel = kernels::Type::M4;
+  PetscReal hfact = 1.2;
+  PetscReal htol = 1e-6;      // relative tolerance of the h-rho Newton-Raphson iteration
+  PetscReal cfl = 0.3;        // Courant factor: dt < cfl h / v_sig
+  PetscReal cforce = 0.25;    // force criterion: dt < cforce sqrt(h/|a|)
+  PetscReal skin = 0.1;       // neighbour-list radius = radius * h * (1 + skin)
+  Eos eos = Eos::Adiabatic;
+  PetscReal gamma = 5.0 / 3.0;
+  PetscReal cs_iso = 1.0;     // isothermal sound speed
+  AvSwitch av_switch = AvSwitch::None;
+  PetscReal av_alpha = 1.0;     // alpha (none) or alpha_max (switches)
+  PetscReal av_alpha_min = 0.0; // floor of the switches
+  PetscReal av_beta = 2.0;      // v_sig = c_i + c_j - beta w_ij style quadratic term
+  PetscReal av_tau = 0.1;       // decay: tau = h / (av_tau * c)   (Morris & Monaghan 1997)
+  PetscReal ac_alpha = 1.0;     // artificial conductivity (Price 2008)
+};
+
+// Which slots of the packed per-particle state hold what; the integrated variables are the
+// `nvar` reals of the swarm field "state" so that the TS Vec is a zero-copy view of it.
+struct StateLayout {
+  PetscInt nvar = 6;
+  PetscInt ix = 0, iv = 3;  // position and velocity, 3 components each
+  PetscInt iu = -1;         // specific internal energy (adiabatic EOS)
+  PetscInt ialpha = -1;     // viscosity parameter when it is integrated (mm97)
+  std::vector<std::pair<std::string, PetscInt>> names;  // slot names for output
+  PetscInt Add(const std::string &name, PetscInt ncomp) {
+    PetscInt off = nvar;
+    nvar += ncomp;
+    names.emplace_back(name, off);
+    return off;
+  }
+};
+
+// Rectangular domain; axes >= dim are inactive (coordinate 0). Non-periodic axes hold fixed
+// boundary particles in a layer outside [lo, hi] (the setup puts them there).
+struct Domain {
+  PetscInt dim = 3;
+  std::array<PetscReal, 3> lo{{0, 0, 0}}, hi{{1, 1, 1}};
+  std::array<PetscBool, 3> periodic{{PETSC_TRUE, PETSC_TRUE, PETSC_TRUE}};
+  PetscReal L(int d) const { return hi[d] - lo[d]; }
+};
+
+// Per-particle quantities that the density pass produces and the force pass reads on owned
+// and ghost particles (one halo broadcast of kNq reals after the density pass).
+enum Q : int { qM = 0, qH, qRho, qOmega, qP, qCs, qAlpha, qFlag, qDivv, kNq };
+
+// Persistent non-integrated per-particle fields (migrate with the particle, go to restart).
+enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, kNaux };
+
+}  // namespace spmhd

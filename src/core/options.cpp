@@ -1,0 +1,222 @@
+// Options of the core (-sph_*, -eos_*, -av_*, -ac_*, run control), validation of their values
+// and set-up of the particles from a setup or a restart file.
+#include <petscviewer.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "core/sim.hpp"
+#include "integrators/leapfrog.hpp"
+#include "setups/setups.hpp"
+#include "sph/switches.hpp"
+
+namespace spmhd {
+
+namespace {
+const char *const kEosNames[] = {"adiabatic", "isothermal"};
+const char *const kAvNames[] = {"none", "mm97", "cd10"};
+const char *const kIntegratorNames[] = {"ts"};
+
+}  // namespace
+
+PetscErrorCode Sim::SetFromOptions() {
+  PetscFunctionBegin;
+  PetscCall(TSLeapfrogRegister());
+  PetscCall(SetupRegisterAll());
+  if (!ev.rhs) {
+    PetscClassId cid;
+    PetscCall(PetscClassIdRegister("spmhd", &cid));
+    PetscCall(PetscLogEventRegister("SpmhdRHS", cid, &ev.rhs));
+    PetscCall(PetscLogEventRegister("SpmhdHalo", cid, &ev.halo));
+    PetscCall(PetscLogEventRegister("SpmhdNeighbours", cid, &ev.neighbours));
+    PetscCall(PetscLogEventRegister("SpmhdDensity", cid, &ev.density));
+    PetscCall(PetscLogEventRegister("SpmhdForce", cid, &ev.force));
+    PetscCall(PetscLogEventRegister("SpmhdMigrate", cid, &ev.migrate));
+    PetscCall(PetscLogEventRegister("SpmhdOutput", cid, &ev.output));
+    PetscCall(PetscLogStageRegister("SPMHD steps", &ev.stage_step));
+    PetscCall(PetscLogStageRegister("SPMHD I/O", &ev.stage_io));
+  }
+  PetscBool help = PETSC_FALSE;
+  PetscCall(PetscOptionsHasHelp(nullptr, &help));
+
+  char buf[PETSC_MAX_PATH_LEN];
+  PetscBool set;
+  // Run control and setup choice.
+  PetscOptionsBegin(comm_, nullptr, "spmhd run control", "Run");
+  PetscCall(PetscStrncpy(buf, setup_.c_str(), sizeof(buf)));
+  PetscCall(PetscOptionsFList("-setup", "Initial conditions", "", SetupList(), buf, buf, sizeof(buf), &set));
+  setup_ = buf;
+  PetscCall(PetscOptionsString("-restart", "Continue from this snapshot file", "", "", buf, sizeof(buf), &set));
+  if (set) ctl_.restart_file = buf;
+  PetscCall(PetscStrncpy(buf, ctl_.output_dir.c_str(), sizeof(buf)));
+  PetscCall(PetscOptionsString("-output_dir", "Directory for snapshots and diagnostics.csv", "", buf, buf, sizeof(buf), &set));
+  ctl_.output_dir = buf;
+  PetscCall(PetscOptionsReal("-output_dt", "Time between snapshots (0: first and last only)", "", ctl_.output_dt, &ctl_.output_dt, nullptr));
+  PetscCall(PetscOptionsInt("-diag_every", "Steps between rows of diagnostics.csv", "", ctl_.diag_every, &ctl_.diag_every, nullptr));
+  PetscCall(PetscOptionsInt("-progress_every", "Steps between progress lines", "", ctl_.progress_every, &ctl_.progress_every, nullptr));
+  PetscCall(PetscOptionsInt("-max_steps", "Stop after this many steps", "", ctl_.max_steps, &ctl_.max_steps, nullptr));
+  PetscCall(PetscOptionsBool("-quiet", "Silence the progress line", "", ctl_.quiet, &ctl_.quiet, nullptr));
+  PetscInt integ = 0;
+  PetscCall(PetscOptionsEList("-integrator", "Integrator family", "", kIntegratorNames, 1, kIntegratorNames[0], &integ, nullptr));
+  ctl_.integrator = kIntegratorNames[integ];
+  PetscOptionsEnd();
+
+  SetupFn setup_fn;
+  PetscCall(SetupFind(setup_.c_str(), &setup_fn));
+  PetscCheck(setup_fn, comm_, PETSC_ERR_ARG_UNKNOWN_TYPE, "-setup: unknown setup '%s'", setup_.c_str());
+  // Setup defaults (dim, gamma, t_final); with -help every setup lists its options.
+  InitialConditions defaults;
+  SetupContext sc;
+  sc.comm = comm_;
+  sc.par = &par_;
+  sc.ic = &defaults;
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, "-dim", &sc.dim_set));
+  if (help) {
+    for (SetupFn fn : SetupAll()) {
+      InitialConditions scratch;
+      Params pscratch = par_;
+      SetupContext hc = sc;
+      hc.par = &pscratch;
+      hc.ic = &scratch;
+      PetscCall(fn(&hc));
+    }
+  }
+  PetscCall(setup_fn(&sc));
+  ctl_.t_final = defaults.t_final;
+  par_.gamma = defaults.gamma;
+
+  PetscOptionsBegin(comm_, nullptr, "spmhd SPH core", "SPH");
+  PetscCall(PetscOptionsInt("-dim", "Spatial dimension", "", par_.dim, &par_.dim, nullptr));
+  PetscCall(PetscOptionsReal("-t_final", "End time", "", ctl_.t_final, &ctl_.t_final, nullptr));
+  PetscInt kt = (PetscInt)par_.kernel;
+  PetscCall(PetscOptionsEList("-sph_kernel", "Smoothing kernel", "", kernels::kTypeNames, kernels::kNumTypes,
+                              kernels::kTypeNames[kt], &kt, &set));
+  par_.kernel = (kernels::Type)kt;
+  par_.hfact = kernels::DefaultHfact(par_.kernel);
+  PetscCall(PetscOptionsReal("-sph_hfact", "h = hfact (m/rho)^(1/dim) (default per kernel)", "", par_.hfact, &par_.hfact, nullptr));
+  PetscCall(PetscOptionsReal("-sph_htol", "Relative tolerance of the h-rho iteration", "", par_.htol, &par_.htol, nullptr));
+  PetscCall(PetscOptionsReal("-sph_cfl", "Courant factor", "", par_.cfl, &par_.cfl, nullptr));
+  PetscCall(PetscOptionsReal("-sph_cforce", "Force time-step factor", "", par_.cforce, &par_.cforce, nullptr));
+  PetscCall(PetscOptionsReal("-sph_skin", "Neighbour-list skin (fraction of the support)", "", par_.skin, &par_.skin, nullptr));
+  PetscInt eos = (PetscInt)par_.eos;
+  PetscCall(PetscOptionsEList("-eos_type", "Equation of state", "", kEosNames, 2, kEosNames[eos], &eos, nullptr));
+  par_.eos = (Eos)eos;
+  PetscCall(PetscOptionsReal("-eos_gamma", "Adiabatic index (default per setup)", "", par_.gamma, &par_.gamma, nullptr));
+  PetscCall(PetscOptionsReal("-eos_cs", "Isothermal sound speed", "", par_.cs_iso, &par_.cs_iso, nullptr));
+  PetscInt av = (PetscInt)par_.av_switch;
+  PetscCall(PetscOptionsEList("-av_switch", "Artificial viscosity switch", "", kAvNames, 3, kAvNames[av], &av, nullptr));
+  par_.av_switch = (AvSwitch)av;
+  PetscCall(PetscOptionsReal("-av_alpha", "Viscosity alpha (alpha_max with a switch)", "", par_.av_alpha, &par_.av_alpha, nullptr));
+  PetscCall(PetscOptionsReal("-av_alpha_min", "Floor of alpha with a switch", "", par_.av_alpha_min, &par_.av_alpha_min, nullptr));
+  PetscCall(PetscOptionsReal("-av_beta", "Quadratic viscosity beta (v_sig = c + beta |w|)", "", par_.av_beta, &par_.av_beta, nullptr));
+  PetscCall(PetscOptionsReal("-av_tau", "Switch decay constant: tau = h/(av_tau c)", "", par_.av_tau, &par_.av_tau, nullptr));
+  PetscCall(PetscOptionsReal("-ac_alpha", "Artificial conductivity alpha_u (Price 2008)", "", par_.ac_alpha, &par_.ac_alpha, nullptr));
+  PetscOptionsEnd();
+
+  PetscCheck(par_.dim >= 1 && par_.dim <= 3, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-dim must be 1, 2 or 3 (got %" PetscInt_FMT ")", par_.dim);
+  PetscCheck(par_.hfact > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfact must be positive (got %g)", (double)par_.hfact);
+  PetscCheck(par_.htol > 0 && par_.htol < 0.1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sph_htol must be in (0, 0.1) (got %g)", (double)par_.htol);
+  PetscCheck(par_.cfl > 0 && par_.cfl <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sph_cfl must be in (0, 1] (got %g)", (double)par_.cfl);
+  PetscCheck(par_.cforce > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sph_cforce must be positive (got %g)", (double)par_.cforce);
+  PetscCheck(par_.skin >= 0 && par_.skin <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sph_skin must be in [0, 1] (got %g)", (double)par_.skin);
+  PetscCheck(par_.gamma > 1 || par_.eos == Eos::Isothermal, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-eos_gamma must exceed 1 (got %g)", (double)par_.gamma);
+  PetscCheck(par_.cs_iso > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-eos_cs must be positive (got %g)", (double)par_.cs_iso);
+  PetscCheck(par_.av_alpha >= 0 && par_.av_alpha_min >= 0 && par_.av_alpha_min <= par_.av_alpha, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-av_alpha and -av_alpha_min must satisfy 0 <= av_alpha_min <= av_alpha (got %g, %g)", (double)par_.av_alpha, (double)par_.av_alpha_min);
+  PetscCheck(par_.av_tau > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-av_tau must be positive (got %g)", (double)par_.av_tau);
+  PetscCheck(par_.ac_alpha >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-ac_alpha must be non-negative (got %g)", (double)par_.ac_alpha);
+  PetscCheck(ctl_.t_final >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-t_final must be non-negative (got %g)", (double)ctl_.t_final);
+  PetscCheck(ctl_.output_dt >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-output_dt must be non-negative (got %g)", (double)ctl_.output_dt);
+  PetscCheck(ctl_.diag_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-diag_every must be >= 1");
+  PetscCheck(ctl_.progress_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-progress_every must be >= 1");
+
+  // Packed-state layout for the active schemes.
+  lay_ = StateLayout();
+  lay_.names = {{"x", 0}, {"v", 3}};
+  if (par_.eos == Eos::Adiabatic) lay_.iu = lay_.Add("u", 1);
+  ViscosityRegisterSlots(par_, &lay_);
+
+  // The TS reads its own options (-ts_type, ...). Default: RK4 with no adaptivity (dt from CFL).
+  PetscCall(TSCreate(comm_, &ts_));
+  PetscCall(TSSetProblemType(ts_, TS_NONLINEAR));
+  PetscCall(TSSetType(ts_, TSRK));
+  PetscCall(TSRKSetType(ts_, TSRK4));
+  PetscCall(TSSetFromOptions(ts_));
+  {
+    TSAdapt adapt;
+    PetscCall(TSGetAdapt(ts_, &adapt));
+    PetscBool isnone = PETSC_FALSE;
+    PetscCall(PetscObjectTypeCompare((PetscObject)adapt, TSADAPTNONE, &isnone));
+    PetscBool user_adapt;
+    PetscCall(PetscOptionsHasName(nullptr, nullptr, "-ts_adapt_type", &user_adapt));
+    if (!user_adapt) PetscCall(TSAdaptSetType(adapt, TSADAPTNONE));
+  }
+  PetscCall(TSLeapfrogSetLayout(ts_, lay_.nvar, lay_.ix, lay_.iv));
+  // Keep the full option string for the snapshots.
+  char *opts;
+  PetscCall(PetscOptionsGetAll(nullptr, &opts));
+  options_string_ = opts;
+  PetscCall(PetscFree(opts));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::InsertInitialConditions(const InitialConditions &ic) {
+  PetscFunctionBegin;
+  const PetscInt n = ic.Count();
+  std::vector<PetscReal> state(n * lay_.nvar, 0.0), aux(n * kNaux, 0.0);
+  std::vector<PetscInt64> gid(n);
+  const PetscReal alpha0 = ViscosityInitialAlpha(par_);
+  for (PetscInt p = 0; p < n; ++p) {
+    PetscReal *s = &state[p * lay_.nvar];
+    for (int d = 0; d < 3; ++d) {
+      s[lay_.ix + d] = ic.x[3 * p + d];
+      s[lay_.iv + d] = ic.v[3 * p + d];
+    }
+    if (lay_.iu >= 0) s[lay_.iu] = ic.u[p];
+    if (lay_.ialpha >= 0) s[lay_.ialpha] = alpha0;
+    aux[p * kNaux + aH] = ic.h[p];
+    aux[p * kNaux + aAlphaCD] = alpha0;
+    aux[p * kNaux + aAlphaLoc] = alpha0;
+    gid[p] = ic.id_offset + p;
+  }
+  PetscCall(store_.Add(n, state.data(), gid.data(), ic.m.data(), ic.flag.data(), aux.data()));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::SetUp() {
+  PetscFunctionBegin;
+  if (!ctl_.restart_file.empty()) {
+    PetscCall(ReadRestart());
+    PetscFunctionReturn(0);
+  }
+  SetupFn fn;
+  PetscCall(SetupFind(setup_.c_str(), &fn));
+  InitialConditions ic;
+  SetupContext sc;
+  sc.phase = SetupContext::Phase::Build;
+  sc.comm = comm_;
+  sc.par = &par_;
+  sc.ic = &ic;
+  PetscCall(fn(&sc));
+  // Every particle needs a positive mass and a starting h.
+  for (PetscInt p = 0; p < ic.Count(); ++p) {
+    PetscCheck(ic.m[p] > 0 && ic.h[p] > 0, comm_, PETSC_ERR_PLIB, "setup %s made a particle with m = %g, h = %g", setup_.c_str(),
+               (double)ic.m[p], (double)ic.h[p]);
+  }
+  dom_ = ic.dom;
+  dom_.dim = par_.dim;
+  PetscReal hmax = 0;
+  for (PetscReal h : ic.h) hmax = std::max(hmax, h);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &hmax, 1, MPIU_REAL, MPI_MAX, comm_));
+  grid_lo_ = ic.grid_lo;
+  grid_hi_ = ic.grid_hi;
+  cell_min_ = kernels::Radius(par_.kernel) * hmax;
+  PetscCall(store_.Create(comm_, dom_, grid_lo_, grid_hi_, cell_min_, lay_.nvar));
+  PetscCall(InsertInitialConditions(ic));
+  PetscCall(Migrate());
+  time_ = 0;
+  step_ = 0;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

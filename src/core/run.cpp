@@ -1,0 +1,351 @@
+// The time loop: one TS step at a time with dt from the Courant and force criteria of the last
+// step's RHS evaluations, then the per-step switch update, diagnostics, migration (TS reset when
+// local sizes change), the halo rebuild, snapshots and the progress line.
+#include <petsctime.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/sim.hpp"
+#include "integrators/leapfrog.hpp"
+#include "io/snapshot.hpp"
+#include "sph/switches.hpp"
+
+namespace spmhd {
+
+namespace {
+PetscErrorCode RHSFunction(TS ts, PetscReal t, Vec U, Vec F, void *ctx) {
+  PetscFunctionBegin;
+  PetscCall(((Sim *)ctx)->ComputeRHS(U, F));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MakeDir(MPI_Comm comm, const std::string &dir) {
+  PetscFunctionBegin;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int ok = 1;
+  if (!rank) {
+    std::string path;
+    for (size_t i = 0; i <= dir.size(); ++i) {
+      if (i == dir.size() || dir[i] == '/') {
+        if (!path.empty()) mkdir(path.c_str(), 0755);
+      }
+      if (i < dir.size()) path += dir[i];
+    }
+    struct stat st;
+    ok = (stat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) ? 1 : 0;
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  PetscCheck(ok, comm, PETSC_ERR_FILE_OPEN, "-output_dir: cannot create directory %s", dir.c_str());
+  PetscFunctionReturn(0);
+}
+}  // namespace
+
+PetscErrorCode Sim::Migrate() {
+  PetscFunctionBegin;
+  PetscCall(PetscLogEventBegin(ev.migrate, 0, 0, 0, 0));
+  PetscBool changed;
+  PetscCall(store_.Migrate(&changed));
+  if (changed && ts_) PetscCall(TSReset(ts_));
+  PetscCall(PetscLogEventEnd(ev.migrate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::CreateTS() {
+  PetscFunctionBegin;
+  PetscCall(TSSetRHSFunction(ts_, nullptr, RHSFunction, this));
+  PetscCall(TSSetMaxSteps(ts_, PETSC_MAX_INT));
+  PetscCall(TSSetMaxTime(ts_, 1e300));
+  PetscFunctionReturn(0);
+}
+
+// One step of the TS on the zero-copy state Vec.
+PetscErrorCode Sim::StepTS(PetscReal dt) {
+  PetscFunctionBegin;
+  Vec U, R = nullptr;
+  PetscCall(CreateStateVec(&U));
+  PetscBool lf;
+  PetscCall(PetscObjectTypeCompare((PetscObject)ts_, TSLEAPFROG, &lf));
+  if (lf) {
+    PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, "rate", &R));
+    PetscCall(TSLeapfrogSetRate(ts_, R));
+  }
+  PetscCall(TSSetSolution(ts_, U));
+  PetscCall(TSSetTime(ts_, time_));
+  PetscCall(TSSetTimeStep(ts_, dt));
+  PetscCall(TSSetStepNumber(ts_, step_));
+  dt_stage_min_ = PETSC_MAX_REAL;
+  PetscCall(TSStep(ts_));
+  TSConvergedReason reason;
+  PetscCall(TSGetConvergedReason(ts_, &reason));
+  PetscCheck(reason >= 0, comm_, PETSC_ERR_CONV_FAILED, "TS step %" PetscInt_FMT " failed (%s)", step_, TSConvergedReasons[reason]);
+  PetscCall(TSGetTime(ts_, &time_));
+  PetscReal dt_used;
+  PetscCall(TSGetTimeStep(ts_, &dt_used));
+  if (lf) {
+    PetscCall(TSLeapfrogSetRate(ts_, nullptr));
+    PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, "rate", &R));
+  }
+  PetscCall(DestroyStateVec(&U));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dt_stage_min_, 1, MPIU_REAL, MPI_MIN, comm_));
+  dt_next_ = dt_stage_min_;
+  dt_last_ = dt;
+  ++step_;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::PostStep(PetscReal dt) {
+  PetscFunctionBegin;
+  if (par_.av_switch == AvSwitch::CD10) {
+    PetscReal *aux;
+    PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+    ViscosityPostStep(par_, (PetscInt)divv_last_.size(), dt, divv_last_.data(), lp_.curlv.data(), cs_last_.data(), h_last_.data(), aux);
+    PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::AppendDiagnostics(PetscReal dt) {
+  PetscFunctionBegin;
+  Vec U;
+  Diagnostics dg;
+  PetscCall(CreateStateVec(&U));
+  PetscCall(ComputeDiagnostics(U, &dg));
+  PetscCall(DestroyStateVec(&U));
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  if (!rank) {
+    const std::string path = ctl_.output_dir + "/diagnostics.csv";
+    FILE *fp = std::fopen(path.c_str(), "a");
+    PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot append to %s", path.c_str());
+    std::fprintf(fp, "%" PetscInt_FMT ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", step_, (double)time_,
+                 (double)dt, (double)dg.ekin, (double)dg.eint, (double)dg.emag, (double)dg.etot, (double)dg.p[0], (double)dg.p[1],
+                 (double)dg.p[2], (double)dg.divB_mean, (double)dg.divB_max);
+    std::fclose(fp);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Progress(double wall_start, PetscReal dt, PetscBool force) {
+  PetscFunctionBegin;
+  if (ctl_.quiet) PetscFunctionReturn(0);
+  if (!force && step_ % ctl_.progress_every) PetscFunctionReturn(0);
+  PetscLogDouble now;
+  PetscCall(PetscTime(&now));
+  const double elapsed = now - wall_start;
+  const double frac = ctl_.t_final > 0 ? std::min(1.0, (double)(time_ / ctl_.t_final)) : 1.0;
+  const double eta = frac > 0 ? elapsed * (1 - frac) / frac : 0;
+  PetscCall(PetscPrintf(comm_, "step %7" PetscInt_FMT "  t = %-12.6g  dt = %-11.4e  %5.1f%%  %7.2f steps/s  ETA %8.1f s\n", step_,
+                        (double)time_, (double)dt, 100 * frac, elapsed > 0 ? step_ / elapsed : 0.0, eta));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::WriteOutput(PetscInt index) {
+  PetscFunctionBegin;
+  char name[64];
+  std::snprintf(name, sizeof(name), "snap_%05d.h5", (int)index);
+  PetscCall(WriteSnapshot(ctl_.output_dir + "/" + name));
+  PetscFunctionReturn(0);
+}
+
+// Snapshot of the current swarm state: output fields from a fresh density pass, plus the
+// restart group (h guesses, switch state, leapfrog rate, dt) so a restart continues bit for bit.
+PetscErrorCode Sim::WriteSnapshot(const std::string &path) {
+  PetscFunctionBegin;
+  PetscCall(PetscLogStagePush(ev.stage_io));
+  PetscCall(PetscLogEventBegin(ev.output, 0, 0, 0, 0));
+  Vec U;
+  PetscCall(CreateStateVec(&U));
+  PetscCall(Density(U));
+  const PetscInt n = lp_.nown, nv = lay_.nvar;
+  const PetscScalar *u;
+  PetscCall(VecGetArrayRead(U, &u));
+  std::vector<PetscReal> x(3 * n), v(3 * n), m(n), h(n), rho(n), uu(n), P(n);
+  for (PetscInt p = 0; p < n; ++p) {
+    for (int d = 0; d < 3; ++d) {
+      x[3 * p + d] = u[p * nv + lay_.ix + d];
+      v[3 * p + d] = u[p * nv + lay_.iv + d];
+    }
+    m[p] = lp_.Q(p, qM);
+    h[p] = lp_.Q(p, qH);
+    rho[p] = lp_.Q(p, qRho);
+    uu[p] = lay_.iu >= 0 ? u[p * nv + lay_.iu] : 0;
+    P[p] = lp_.Q(p, qP);
+  }
+  PetscReal *aux, *rate;
+  PetscInt64 *gid;
+  PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscCall(DMSwarmGetField(store_.swarm, "rate", nullptr, nullptr, (void **)&rate));
+  PetscCall(DMSwarmGetField(store_.swarm, "gid", nullptr, nullptr, (void **)&gid));
+  std::vector<io::FieldView> fields = {{"x", 3, x.data()}, {"v", 3, v.data()},   {"m", 1, m.data()},
+                                       {"h", 1, h.data()}, {"rho", 1, rho.data()}, {"u", 1, uu.data()},
+                                       {"P", 1, P.data()}};
+  std::vector<io::FieldView> all = fields;
+  all.push_back({"state", (int)nv, u, "restart"});
+  all.push_back({"aux", (int)kNaux, aux, "restart"});
+  all.push_back({"rate", (int)nv, rate, "restart"});
+  std::vector<PetscReal> flagr(n);
+  {
+    PetscInt *flag;
+    PetscCall(DMSwarmGetField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
+    for (PetscInt p = 0; p < n; ++p) flagr[p] = flag[p];
+    PetscCall(DMSwarmRestoreField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
+  }
+  all.push_back({"flag", 1, flagr.data(), "restart"});
+  io::SnapshotMeta meta;
+  meta.time = time_;
+  meta.step = step_;
+  meta.dim = par_.dim;
+  meta.gamma = par_.gamma;
+  meta.setup = setup_;
+  meta.options = options_string_;
+  meta.extra_real["dt_next"] = dt_next_;
+  meta.extra_real["next_output"] = next_output_;
+  meta.extra_int["output_index"] = output_index_;
+  meta.extra_int["nvar"] = nv;
+  for (int d = 0; d < 3; ++d) {
+    const std::string ax(1, "xyz"[d]);
+    meta.extra_real["domain_lo_" + ax] = dom_.lo[d];
+    meta.extra_real["domain_hi_" + ax] = dom_.hi[d];
+    meta.extra_int["periodic_" + ax] = dom_.periodic[d];
+    meta.extra_real["grid_lo_" + ax] = grid_lo_[d];
+    meta.extra_real["grid_hi_" + ax] = grid_hi_[d];
+  }
+  meta.extra_real["cell_min"] = cell_min_;
+  PetscCall(io::WriteSnapshot(comm_, path, meta, n, gid, all));
+  const std::string base = path.substr(path.find_last_of('/') + 1);
+  const std::string xmf = path.substr(0, path.size() - 3) + ".xmf";
+  PetscCall(io::WriteXdmf(comm_, xmf, base, store_.GlobalCount(), time_, fields));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "gid", nullptr, nullptr, (void **)&gid));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "rate", nullptr, nullptr, (void **)&rate));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscCall(DestroyStateVec(&U));
+  PetscCall(PetscLogEventEnd(ev.output, 0, 0, 0, 0));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::ReadRestart() {
+  PetscFunctionBegin;
+  io::SnapshotData sd;
+  PetscCall(io::ReadSnapshot(comm_, ctl_.restart_file, &sd));
+  auto need = [&](const char *key, int ncomp) -> const std::vector<PetscReal> * {
+    auto it = sd.fields.find(key);
+    if (it == sd.fields.end() || sd.ncomp[key] != ncomp) return nullptr;
+    return &it->second;
+  };
+  const auto *state = need("restart/state", (int)lay_.nvar), *aux = need("restart/aux", (int)kNaux);
+  const auto *rate = need("restart/rate", (int)lay_.nvar), *m = need("m", 1), *flag = need("restart/flag", 1);
+  PetscCheck(state && aux && rate && m && flag, comm_, PETSC_ERR_FILE_UNEXPECTED,
+             "-restart %s: not a restart snapshot of this configuration (needs /restart/state with %" PetscInt_FMT " components; same -eos_type and -av_switch as the run that wrote it)",
+             ctl_.restart_file.c_str(), lay_.nvar);
+  PetscCheck(sd.meta.dim == par_.dim, comm_, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: written with -dim %" PetscInt_FMT ", run has -dim %" PetscInt_FMT,
+             ctl_.restart_file.c_str(), sd.meta.dim, par_.dim);
+  auto R = [&](const std::string &k) {
+    auto it = sd.meta.extra_real.find(k);
+    return it == sd.meta.extra_real.end() ? 0.0 : it->second;
+  };
+  auto I = [&](const std::string &k) {
+    auto it = sd.meta.extra_int.find(k);
+    return it == sd.meta.extra_int.end() ? (PetscInt64)0 : it->second;
+  };
+  dom_.dim = par_.dim;
+  for (int d = 0; d < 3; ++d) {
+    const std::string ax(1, "xyz"[d]);
+    dom_.lo[d] = R("domain_lo_" + ax);
+    dom_.hi[d] = R("domain_hi_" + ax);
+    dom_.periodic[d] = I("periodic_" + ax) ? PETSC_TRUE : PETSC_FALSE;
+    grid_lo_[d] = R("grid_lo_" + ax);
+    grid_hi_[d] = R("grid_hi_" + ax);
+  }
+  cell_min_ = R("cell_min");
+  PetscCheck(cell_min_ > 0, comm_, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: lacks the domain attributes of a spmhd snapshot", ctl_.restart_file.c_str());
+  setup_ = sd.meta.setup;
+  PetscCall(store_.Create(comm_, dom_, grid_lo_, grid_hi_, cell_min_, lay_.nvar));
+  std::vector<PetscInt> fl(sd.nlocal);
+  for (PetscInt p = 0; p < sd.nlocal; ++p) fl[p] = (PetscInt)(*flag)[p];
+  PetscCall(store_.Add(sd.nlocal, state->data(), sd.ids.data(), m->data(), fl.data(), aux->data()));
+  PetscReal *rt;
+  PetscInt n;
+  PetscCall(store_.LocalSize(&n));
+  PetscCall(DMSwarmGetField(store_.swarm, "rate", nullptr, nullptr, (void **)&rt));
+  std::copy(rate->begin(), rate->end(), rt + (n - sd.nlocal) * lay_.nvar);
+  PetscCall(DMSwarmRestoreField(store_.swarm, "rate", nullptr, nullptr, (void **)&rt));
+  PetscCall(Migrate());
+  time_ = sd.meta.time;
+  step_ = sd.meta.step;
+  dt_next_ = R("dt_next");
+  next_output_ = R("next_output");
+  output_index_ = (PetscInt)I("output_index");
+  restarted_ = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Run() {
+  PetscFunctionBegin;
+  PetscCall(MakeDir(comm_, ctl_.output_dir));
+  PetscCall(CreateTS());
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  if (!restarted_) {
+    // F(y_0): sets the first dt and the leapfrog's starting rate.
+    Vec U, Rv;
+    dt_next_ = 0;
+    PetscCall(BuildHalo());
+    PetscCall(CreateStateVec(&U));
+    PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, "rate", &Rv));
+    dt_stage_min_ = PETSC_MAX_REAL;
+    PetscCall(ComputeRHS(U, Rv));
+    PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, "rate", &Rv));
+    PetscCall(DestroyStateVec(&U));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dt_stage_min_, 1, MPIU_REAL, MPI_MIN, comm_));
+    dt_next_ = dt_stage_min_;
+    if (!rank) {
+      FILE *fp = std::fopen((ctl_.output_dir + "/diagnostics.csv").c_str(), "w");
+      PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-output_dir: cannot write %s/diagnostics.csv", ctl_.output_dir.c_str());
+      std::fprintf(fp, "step,time,dt,ekin,eint,emag,etot,px,py,pz,divB_mean,divB_max\n");
+      std::fclose(fp);
+    }
+    PetscCall(AppendDiagnostics(0));
+    PetscCall(WriteOutput(output_index_++));
+    next_output_ = ctl_.output_dt > 0 ? time_ + ctl_.output_dt : ctl_.t_final;
+  }
+  PetscCheck(dt_next_ > 0 && std::isfinite(dt_next_), comm_, PETSC_ERR_FP, "time step is not positive (dt = %g)", (double)dt_next_);
+  PetscLogDouble wall0;
+  PetscCall(PetscTime(&wall0));
+  const PetscInt step0 = step_;
+  const PetscReal eps = 1e-12 * std::max((PetscReal)1, ctl_.t_final);
+  PetscCall(PetscLogStagePush(ev.stage_step));
+  while (time_ < ctl_.t_final - eps && step_ - step0 < ctl_.max_steps) {
+    PetscReal dt = std::min(dt_next_, ctl_.t_final - time_);
+    if (next_output_ > time_ && next_output_ - time_ < dt) dt = next_output_ - time_;
+    PetscCall(BuildHalo());
+    PetscCall(StepTS(dt));
+    PetscCall(PostStep(dt));
+    PetscCall(Migrate());
+    if (step_ % ctl_.diag_every == 0) PetscCall(AppendDiagnostics(dt));
+    const bool done = time_ >= ctl_.t_final - eps;
+    if (time_ >= next_output_ - eps || done) {
+      PetscCall(BuildHalo());
+      PetscCall(PetscLogStagePop());
+      PetscCall(WriteOutput(output_index_++));
+      PetscCall(PetscLogStagePush(ev.stage_step));
+      while (next_output_ <= time_ + eps && ctl_.output_dt > 0) next_output_ += ctl_.output_dt;
+      if (ctl_.output_dt == 0) next_output_ = ctl_.t_final;
+    }
+    PetscCall(Progress(wall0, dt, done ? PETSC_TRUE : PETSC_FALSE));
+  }
+  PetscCall(PetscLogStagePop());
+  if (step_ - step0 >= ctl_.max_steps && time_ < ctl_.t_final - eps) {
+    // Stopped by -max_steps: keep the state so that -restart continues from here.
+    PetscCall(BuildHalo());
+    PetscCall(WriteOutput(output_index_++));
+    PetscCall(PetscPrintf(comm_, "stopped after -max_steps %" PetscInt_FMT " at t = %g\n", ctl_.max_steps, (double)time_));
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

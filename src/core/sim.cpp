@@ -1,0 +1,241 @@
+#include "core/sim.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sph/density.hpp"
+#include "sph/eos.hpp"
+#include "sph/force.hpp"
+#include "sph/switches.hpp"
+
+namespace spmhd {
+
+Sim::Events Sim::ev;
+
+Sim::~Sim() {
+  if (U_) (void)DestroyStateVec(&U_);
+  if (ts_) (void)TSDestroy(&ts_);
+}
+
+PetscErrorCode Sim::CreateStateVec(Vec *U) {
+  PetscFunctionBegin;
+  PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, "state", U));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::DestroyStateVec(Vec *U) {
+  PetscFunctionBegin;
+  PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, "state", U));
+  PetscFunctionReturn(0);
+}
+
+// Halo wide enough for the kernel support at the largest h (with the list skin) plus the
+// distance two particles can close during the coming step.
+PetscErrorCode Sim::BuildHalo() {
+  PetscFunctionBegin;
+  PetscReal *s, *aux;
+  PetscCall(DMSwarmGetField(store_.swarm, "state", nullptr, nullptr, (void **)&s));
+  PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscCall(BuildHaloFrom(s, aux));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "state", nullptr, nullptr, (void **)&s));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::BuildHaloFrom(const PetscReal *s, const PetscReal *aux) {
+  PetscFunctionBegin;
+  PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+  PetscInt n;
+  PetscCall(store_.LocalSize(&n));
+  PetscReal hmax = 0, vmax = 0;
+  for (PetscInt p = 0; p < n; ++p) {
+    hmax = std::max(hmax, aux[p * kNaux + aH]);
+    const PetscReal *v = s + p * lay_.nvar + lay_.iv;
+    vmax = std::max(vmax, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+  }
+  PetscReal loc[2] = {hmax, vmax}, glob[2];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPIU_REAL, MPI_MAX, comm_));
+  const PetscReal R = kernels::Radius(par_.kernel);
+  const PetscReal width = R * (1 + par_.skin) * glob[0] * 1.1 + 2.5 * glob[1] * dt_next_;
+  PetscCall(halo_.Build(store_, n, s, lay_.nvar, width));
+  x_halo_.resize(3 * n);
+  for (PetscInt p = 0; p < n; ++p)
+    for (int d = 0; d < 3; ++d) x_halo_[3 * p + d] = s[p * lay_.nvar + d];
+  PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// The halo still covers every interaction when the halo width exceeds the largest support
+// plus twice the largest displacement since it was built.
+PetscErrorCode Sim::HaloValid(PetscReal hmax_local, PetscBool *valid) {
+  PetscFunctionBegin;
+  PetscReal disp = 0;
+  for (PetscInt p = 0; p < lp_.nown; ++p) {
+    PetscReal d2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const PetscReal e = lp_.S[p * lay_.nvar + d] - x_halo_[3 * p + d];
+      d2 += e * e;
+    }
+    disp = std::max(disp, d2);
+  }
+  PetscReal loc[2] = {std::sqrt(disp), hmax_local}, glob[2];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPIU_REAL, MPI_MAX, comm_));
+  const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0];
+  *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+// Fills lp_ (owned + ghosts), runs the density pass and, unless for_output, the force pass.
+PetscErrorCode Sim::PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates) {
+  PetscFunctionBegin;
+  const PetscInt nvar = lay_.nvar;
+  PetscInt nown;
+  PetscCall(store_.LocalSize(&nown));
+  PetscReal *aux, *mass;
+  PetscInt *flag;
+  PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscCall(DMSwarmGetField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
+  PetscCall(DMSwarmGetField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
+  const PetscReal R = kernels::Radius(par_.kernel);
+  DensityResult dres;
+  for (int attempt = 0;; ++attempt) {
+    PetscCheck(attempt < 8, comm_, PETSC_ERR_CONV_FAILED, "smoothing lengths keep outgrowing the halo (attempt %d)", attempt);
+    lp_.nown = nown;
+    lp_.nvar = nvar;
+    lp_.nloc = nown + halo_.NumGhosts();
+    lp_.S.resize(lp_.nloc * nvar);
+    lp_.q.assign(lp_.nloc * kNq, 0.0);
+    std::copy(u, u + nown * nvar, lp_.S.begin());
+    PetscReal hmax = 0;
+    for (PetscInt p = 0; p < nown; ++p) {
+      lp_.Q(p, qM) = mass[p];
+      lp_.Q(p, qH) = aux[p * kNaux + aH];
+      lp_.Q(p, qFlag) = flag[p];
+      hmax = std::max(hmax, lp_.Q(p, qH));
+    }
+    PetscBool valid;
+    PetscCall(HaloValid(hmax, &valid));
+    if (!valid) {
+      PetscCall(BuildHaloFrom(u, aux));
+      continue;
+    }
+    PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+    PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
+    PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+    PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+    // Neighbour list and density; rebuild the list while some h outgrows it.
+    PetscInt64 outgrown = 0;
+    for (int pass = 0; pass < 6; ++pass) {
+      PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
+      hbuf_.resize(lp_.nloc);
+      for (PetscInt p = 0; p < lp_.nloc; ++p) hbuf_[p] = lp_.Q(p, qH);
+      PetscCall(nl_.Build((int)par_.dim, nown, lp_.nloc, lp_.S.data(), nvar, hbuf_.data(), R * (1 + par_.skin)));
+      PetscCall(PetscLogEventEnd(ev.neighbours, 0, 0, 0, 0));
+      PetscCall(PetscLogEventBegin(ev.density, 0, 0, 0, 0));
+      PetscCall(DensityPass(par_, nl_, par_.skin, lp_, &dres));
+      PetscCall(PetscLogEventEnd(ev.density, 0, 0, 0, 0));
+      PetscInt64 loc = dres.n_outgrown;
+      PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
+      if (!outgrown) break;
+      PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));  // ghosts learn the grown h guesses
+    }
+    PetscCheck(!outgrown, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle: %" PetscInt64_FMT " particles outgrow their neighbour lists",
+               outgrown);
+    hmax = 0;
+    for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
+    PetscCall(HaloValid(hmax, &valid));
+    if (valid) break;
+    for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);
+    PetscCall(BuildHaloFrom(u, aux));
+  }
+  // Equation of state and the viscosity parameter, then the ghosts get the density results.
+  for (PetscInt p = 0; p < nown; ++p) {
+    const PetscReal uu = lay_.iu >= 0 ? lp_.S[p * nvar + lay_.iu] : 0;
+    EosPressure(par_, lp_.Q(p, qRho), uu, &lp_.Q(p, qP), &lp_.Q(p, qCs));
+    lp_.Q(p, qAlpha) = ViscosityAlpha(par_, lay_, &lp_.S[p * nvar], &aux[p * kNaux]);
+  }
+  PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+  PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+  PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  if (!for_output) {
+    for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);
+    divv_last_.resize(nown);
+    cs_last_.resize(nown);
+    h_last_.resize(nown);
+    for (PetscInt p = 0; p < nown; ++p) {
+      divv_last_[p] = lp_.Q(p, qDivv);
+      cs_last_[p] = lp_.Q(p, qCs);
+      h_last_[p] = lp_.Q(p, qH);
+    }
+    PetscCall(PetscLogEventBegin(ev.force, 0, 0, 0, 0));
+    ForceResult fres;
+    PetscCall(ForcePass(par_, lay_, nl_, lp_, rates, &fres));
+    ViscosityRates(par_, lay_, lp_, rates);
+    if (ext_force_) PetscCall(ext_force_(ext_ctx_, nown, lay_, u, mass, rates));
+    PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
+    dt_stage_min_ = std::min(dt_stage_min_, std::min(fres.dt_courant, fres.dt_force));
+  }
+  PetscCall(DMSwarmRestoreField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::ComputeRHS(Vec U, Vec F) {
+  PetscFunctionBegin;
+  PetscCall(PetscLogEventBegin(ev.rhs, 0, 0, 0, 0));
+  const PetscScalar *u;
+  PetscScalar *f;
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(VecGetArray(F, &f));
+  PetscCall(PrepareLocal(u, PETSC_FALSE, f));
+  PetscCall(VecRestoreArray(F, &f));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  ++nrhs_;
+  PetscCall(PetscLogEventEnd(ev.rhs, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Density(Vec U) {
+  PetscFunctionBegin;
+  const PetscScalar *u;
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(PrepareLocal(u, PETSC_TRUE, nullptr));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::ComputeDiagnostics(Vec U, Diagnostics *dg) const {
+  PetscFunctionBegin;
+  const PetscScalar *u;
+  PetscReal *mass;
+  PetscInt n;
+  PetscInt *flag;
+  PetscCall(VecGetLocalSize(U, &n));
+  n /= lay_.nvar;
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(DMSwarmGetField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
+  PetscCall(DMSwarmGetField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
+  PetscReal loc[5] = {0, 0, 0, 0, 0};
+  for (PetscInt p = 0; p < n; ++p) {
+    const PetscScalar *s = u + p * lay_.nvar;
+    const PetscReal m = mass[p];
+    const PetscReal *v = s + lay_.iv;
+    loc[0] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (lay_.iu >= 0) loc[1] += m * s[lay_.iu];
+    for (int d = 0; d < 3; ++d) loc[2 + d] += m * v[d];
+  }
+  PetscCall(DMSwarmRestoreField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
+  PetscCall(DMSwarmRestoreField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscReal glob[5];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 5, MPIU_REAL, MPI_SUM, comm_));
+  dg->ekin = glob[0];
+  dg->eint = glob[1];
+  dg->emag = 0;
+  dg->etot = glob[0] + glob[1];
+  for (int d = 0; d < 3; ++d) dg->p[d] = glob[2 + d];
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

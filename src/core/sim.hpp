@@ -1,0 +1,137 @@
+// One spmhd module instance: the particles, their halo and neighbour list, the SPH right-hand
+// side, the time integrator loop and output. The public C API in include/spmhd/spmhd.hpp wraps it.
+#pragma once
+#include <petscts.h>
+
+#include <string>
+#include <vector>
+
+#include "core/context.hpp"
+#include "neighbours/neighbour_list.hpp"
+#include "parallel/halo.hpp"
+#include "particles/store.hpp"
+#include "sph/local.hpp"
+
+namespace spmhd {
+
+// Initial conditions produced by a setup: particles on this rank (any split; migration sorts it).
+struct InitialConditions {
+  Domain dom;
+  std::array<PetscReal, 3> grid_lo{}, grid_hi{};  // DMDA box (domain + boundary layers)
+  PetscReal gamma = 5.0 / 3.0;
+  PetscReal t_final = 0.2;
+  std::vector<PetscReal> x, v, u, m, h;  // x, v: 3 per particle
+  std::vector<PetscInt> flag;            // 1: fixed boundary particle
+  PetscInt64 id_offset = 0;              // global id of this rank's first particle
+  PetscInt Count() const { return (PetscInt)m.size(); }
+  void Push(const PetscReal xp[3], const PetscReal vp[3], PetscReal up, PetscReal mp, PetscReal hp, PetscInt fl) {
+    x.insert(x.end(), xp, xp + 3);
+    v.insert(v.end(), vp, vp + 3);
+    u.push_back(up);
+    m.push_back(mp);
+    h.push_back(hp);
+    flag.push_back(fl);
+  }
+};
+
+// Output and run control (-t_final, -output_dir, -output_dt, -diag_every, -progress_every, ...).
+struct RunControl {
+  PetscReal t_final = 0.2;
+  PetscReal output_dt = 0;
+  PetscInt max_steps = 100000000;
+  PetscInt diag_every = 1;
+  PetscInt progress_every = 20;
+  PetscBool quiet = PETSC_FALSE;
+  std::string output_dir = "out";
+  std::string restart_file;
+  std::string integrator = "ts";
+};
+
+struct Diagnostics {
+  PetscReal ekin = 0, eint = 0, emag = 0, etot = 0, p[3] = {0, 0, 0}, divB_mean = 0, divB_max = 0;
+};
+
+class Sim {
+ public:
+  explicit Sim(MPI_Comm comm) : comm_(comm) {}
+  Sim(const Sim &) = delete;
+  Sim &operator=(const Sim &) = delete;
+  ~Sim();
+
+  PetscErrorCode SetFromOptions();           // reads every option; validates
+  PetscErrorCode SetUp();                    // builds the initial conditions (or reads -restart)
+  PetscErrorCode Run();                      // integrates to t_final with output
+  PetscErrorCode ComputeRHS(Vec U, Vec F);   // the SPH RHS of the packed state U
+  PetscErrorCode Density(Vec U);             // density pass only (for output), h guesses kept
+  PetscErrorCode ComputeDiagnostics(Vec U, Diagnostics *d) const;
+  PetscErrorCode CreateStateVec(Vec *U);     // zero-copy view of the swarm field "state"
+  PetscErrorCode DestroyStateVec(Vec *U);
+
+  // Access for the coupling API, tests and output.
+  MPI_Comm Comm() const { return comm_; }
+  const Params &Par() const { return par_; }
+  const StateLayout &Layout() const { return lay_; }
+  const Domain &Dom() const { return dom_; }
+  ParticleStore &Store() { return store_; }
+  const LocalParticles &Local() const { return lp_; }
+  const RunControl &Control() const { return ctl_; }
+  TS Ts() const { return ts_; }
+  PetscReal Time() const { return time_; }
+  PetscInt Step() const { return step_; }
+  PetscInt64 RhsEvaluations() const { return nrhs_; }
+  PetscErrorCode WriteSnapshot(const std::string &path);
+  PetscErrorCode BuildHalo();
+  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux);
+  // Hook for coupling codes: called after the SPH rates are computed, may add to them.
+  using ExternalForce = PetscErrorCode (*)(void *ctx, PetscInt n, const StateLayout &lay, const PetscReal *state,
+                                           const PetscReal *mass, PetscReal *rates);
+  void SetExternalForce(ExternalForce f, void *ctx) { ext_force_ = f; ext_ctx_ = ctx; }
+
+  struct Events {
+    PetscLogEvent rhs, halo, neighbours, density, force, migrate, output;
+    PetscLogStage stage_step, stage_io;
+  };
+  static Events ev;
+
+ private:
+  PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates);
+  PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid);
+  PetscErrorCode PostStep(PetscReal dt);
+  PetscErrorCode Migrate();
+  PetscErrorCode CreateTS();
+  PetscErrorCode StepTS(PetscReal dt);
+  PetscErrorCode WriteOutput(PetscInt index);
+  PetscErrorCode ReadRestart();
+  PetscErrorCode InsertInitialConditions(const InitialConditions &ic);
+  PetscErrorCode Progress(double wall_start, PetscReal dt, PetscBool force);
+  PetscErrorCode AppendDiagnostics(PetscReal dt);
+
+  MPI_Comm comm_;
+  Params par_;
+  StateLayout lay_;
+  Domain dom_;
+  std::array<PetscReal, 3> grid_lo_{}, grid_hi_{};
+  PetscReal cell_min_ = 0;
+  RunControl ctl_;
+  std::string setup_ = "kelvin_helmholtz";
+  std::string options_string_;
+  ParticleStore store_;
+  Halo halo_;
+  NeighbourList nl_;
+  LocalParticles lp_;
+  std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
+  std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search
+  std::vector<PetscReal> divv_last_, cs_last_, h_last_; // owned, from the last RHS (CD10 switch)
+  TS ts_ = nullptr;
+  Vec U_ = nullptr;
+  PetscReal time_ = 0, dt_next_ = 0, dt_stage_min_ = PETSC_MAX_REAL, dt_last_ = 0;
+  PetscInt step_ = 0, output_index_ = 0;
+  PetscReal next_output_ = 0;
+  PetscInt64 nrhs_ = 0;
+  ExternalForce ext_force_ = nullptr;
+  void *ext_ctx_ = nullptr;
+  PetscBool restarted_ = PETSC_FALSE;
+  std::vector<PetscReal> lf_rate_;  // leapfrog rate slot (owned)
+};
+
+}  // namespace spmhd

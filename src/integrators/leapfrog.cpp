@@ -1,0 +1,143 @@
+#include "integrators/leapfrog.hpp"
+
+#include <petsc/private/tsimpl.h>
+
+namespace spmhd {
+
+namespace {
+
+struct TSLeapfrog {
+  PetscInt nvar = 0, ix = 0, iv = 3;
+  Vec rate = nullptr;  // F_n, not owned
+  Vec work = nullptr;  // y_{1/2}
+};
+
+PetscErrorCode TSReset_Leapfrog(TS ts) {
+  PetscFunctionBegin;
+  auto *lf = (TSLeapfrog *)ts->data;
+  PetscCall(VecDestroy(&lf->work));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSDestroy_Leapfrog(TS ts) {
+  PetscFunctionBegin;
+  PetscCall(TSReset_Leapfrog(ts));
+  delete (TSLeapfrog *)ts->data;
+  ts->data = nullptr;
+  PetscCall(PetscObjectComposeFunction((PetscObject)ts, "TSLeapfrogSetLayout_C", nullptr));
+  PetscCall(PetscObjectComposeFunction((PetscObject)ts, "TSLeapfrogSetRate_C", nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSSetUp_Leapfrog(TS ts) {
+  PetscFunctionBegin;
+  auto *lf = (TSLeapfrog *)ts->data;
+  PetscCheck(lf->nvar > 0, PetscObjectComm((PetscObject)ts), PETSC_ERR_ORDER, "TSLeapfrogSetLayout() must be called first");
+  PetscCall(VecDuplicate(ts->vec_sol, &lf->work));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSStep_Leapfrog(TS ts) {
+  PetscFunctionBegin;
+  auto *lf = (TSLeapfrog *)ts->data;
+  PetscCheck(lf->rate, PetscObjectComm((PetscObject)ts), PETSC_ERR_ORDER, "TSLeapfrogSetRate() must be called before TSStep()");
+  const PetscReal dt = ts->time_step, t = ts->ptime;
+  PetscInt n;
+  PetscCall(VecGetLocalSize(ts->vec_sol, &n));
+  const PetscInt np = n / lf->nvar, nv = lf->nvar, ix = lf->ix, iv = lf->iv;
+  PetscScalar *y, *yh;
+  PetscScalar *F;
+  PetscCall(TSPreStage(ts, t));
+  PetscCall(VecGetArray(ts->vec_sol, &y));
+  PetscCall(VecGetArray(lf->work, &yh));
+  PetscCall(VecGetArray(lf->rate, &F));
+  for (PetscInt p = 0; p < np; ++p) {
+    PetscScalar *s = y + p * nv, *h = yh + p * nv;
+    const PetscScalar *f = F + p * nv;
+    for (PetscInt k = 0; k < nv; ++k) h[k] = s[k] + 0.5 * dt * f[k];             // kick
+    for (PetscInt d = 0; d < 3; ++d) h[ix + d] = s[ix + d] + dt * h[iv + d];      // drift
+    for (PetscInt k = 0; k < nv; ++k)
+      if (k < ix || k >= ix + 3) s[k] = h[k] + 0.5 * dt * f[k];                   // predictor
+    for (PetscInt d = 0; d < 3; ++d) s[ix + d] = h[ix + d];
+  }
+  PetscCall(VecRestoreArray(lf->rate, &F));
+  PetscCall(VecRestoreArray(lf->work, &yh));
+  PetscCall(VecRestoreArray(ts->vec_sol, &y));
+  PetscCall(TSComputeRHSFunction(ts, t + dt, ts->vec_sol, lf->rate));
+  PetscCall(VecGetArray(ts->vec_sol, &y));
+  PetscCall(VecGetArray(lf->work, &yh));
+  PetscCall(VecGetArray(lf->rate, &F));
+  for (PetscInt p = 0; p < np; ++p) {
+    PetscScalar *s = y + p * nv, *h = yh + p * nv;
+    const PetscScalar *f = F + p * nv;
+    for (PetscInt k = 0; k < nv; ++k)
+      if (k < ix || k >= ix + 3) s[k] = h[k] + 0.5 * dt * f[k];                   // kick
+  }
+  PetscCall(VecRestoreArray(lf->rate, &F));
+  PetscCall(VecRestoreArray(lf->work, &yh));
+  PetscCall(VecRestoreArray(ts->vec_sol, &y));
+  PetscCall(TSPostStage(ts, t, 0, &ts->vec_sol));
+  ts->ptime += dt;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSView_Leapfrog(TS ts, PetscViewer viewer) {
+  PetscFunctionBegin;
+  PetscBool iascii;
+  PetscCall(PetscObjectTypeCompare((PetscObject)viewer, PETSCVIEWERASCII, &iascii));
+  if (iascii) PetscCall(PetscViewerASCIIPrintf(viewer, "  Kick-drift-kick leapfrog, one RHS evaluation per step\n"));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SetLayout_Leapfrog(TS ts, PetscInt nvar, PetscInt ix, PetscInt iv) {
+  PetscFunctionBegin;
+  auto *lf = (TSLeapfrog *)ts->data;
+  lf->nvar = nvar;
+  lf->ix = ix;
+  lf->iv = iv;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SetRate_Leapfrog(TS ts, Vec rate) {
+  PetscFunctionBegin;
+  ((TSLeapfrog *)ts->data)->rate = rate;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSCreate_Leapfrog(TS ts) {
+  PetscFunctionBegin;
+  ts->ops->reset = TSReset_Leapfrog;
+  ts->ops->destroy = TSDestroy_Leapfrog;
+  ts->ops->setup = TSSetUp_Leapfrog;
+  ts->ops->step = TSStep_Leapfrog;
+  ts->ops->view = TSView_Leapfrog;
+  ts->usessnes = PETSC_FALSE;
+  ts->data = new TSLeapfrog();
+  PetscCall(PetscObjectComposeFunction((PetscObject)ts, "TSLeapfrogSetLayout_C", SetLayout_Leapfrog));
+  PetscCall(PetscObjectComposeFunction((PetscObject)ts, "TSLeapfrogSetRate_C", SetRate_Leapfrog));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode TSLeapfrogRegister() {
+  static bool done = false;
+  PetscFunctionBegin;
+  if (!done) PetscCall(TSRegister(TSLEAPFROG, TSCreate_Leapfrog));
+  done = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSLeapfrogSetLayout(TS ts, PetscInt nvar, PetscInt ix, PetscInt iv) {
+  PetscFunctionBegin;
+  PetscTryMethod(ts, "TSLeapfrogSetLayout_C", (TS, PetscInt, PetscInt, PetscInt), (ts, nvar, ix, iv));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSLeapfrogSetRate(TS ts, Vec rate) {
+  PetscFunctionBegin;
+  PetscTryMethod(ts, "TSLeapfrogSetRate_C", (TS, Vec), (ts, rate));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

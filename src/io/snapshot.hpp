@@ -1,0 +1,55 @@
+// Parallel HDF5 particle snapshots: collective writer (rows redistributed into global id order),
+// collective block reader, and an XDMF companion file so ParaView/VisIt can open the particles.
+#pragma once
+#include <petscsys.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace spmhd::io {
+
+struct SnapshotMeta {
+  double time = 0;
+  PetscInt step = 0;
+  PetscInt dim = 3;
+  double gamma = 5.0 / 3.0;
+  std::string setup, options;
+  std::map<std::string, double> extra_real; // extra root attributes
+  std::map<std::string, PetscInt64> extra_int;
+};
+
+struct FieldView { // nlocal*ncomp values, particle-major (x0 y0 z0 x1 y1 z1 ...)
+  std::string name;
+  int ncomp;
+  const PetscReal *data;
+  std::string group = "particles";
+};
+
+// ids[i]: global id of local row i; the ids over all ranks are exactly 0..N-1 (N = sum of nlocal).
+// Rows are written in id order. Collective; meta and the field list (names, groups, ncomp) must be
+// identical on all ranks.
+PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const SnapshotMeta &meta, PetscInt nlocal,
+                             const PetscInt64 *ids, const std::vector<FieldView> &fields);
+
+// Rank 0 writes the XDMF; h5_name is the file name of the HDF5 snapshot relative to the xmf's directory.
+// Collective (every rank returns rank 0's success or failure).
+PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::string &h5_name, PetscInt64 nglobal,
+                         double time, const std::vector<FieldView> &fields);
+
+struct SnapshotData {
+  SnapshotMeta meta;
+  PetscInt64 nglobal = 0;
+  PetscInt64 row_start = 0;
+  PetscInt nlocal = 0;
+  std::vector<PetscInt64> ids;                          // this rank's contiguous block of rows
+  std::map<std::string, std::vector<PetscReal>> fields; // key "x", "v", ... and "restart/NAME" for other groups
+  std::map<std::string, int> ncomp;
+};
+
+// Collective. Each rank reads an even contiguous block of rows of every dataset in /particles (and
+// /restart if present). A missing, unreadable or corrupt file is an error (PETSC_ERR_FILE_OPEN or
+// PETSC_ERR_FILE_UNEXPECTED) whose message names the file and what is wrong.
+PetscErrorCode ReadSnapshot(MPI_Comm comm, const std::string &path, SnapshotData *out);
+
+} // namespace spmhd::io

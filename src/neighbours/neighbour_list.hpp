@@ -1,0 +1,30 @@
+// Cell binning of owned + ghost particles and the CSR neighbour list of each owned particle,
+// built once per RHS evaluation and shared by the density and force passes. A pair (i, j) is
+// listed when r_ij < R (1 + skin) max(h_i, h_j), so the list stays valid for gather (h_i) and
+// scatter (h_j) sums while no h grows by more than the skin factor.
+#pragma once
+#include <petscsys.h>
+
+#include <vector>
+
+namespace spmhd {
+
+class NeighbourList {
+ public:
+  // x: positions of nloc particles with stride `stride`; h: smoothing lengths (nloc);
+  // radius: kernel support in units of h, times (1 + skin). Lists are built for i < nown.
+  PetscErrorCode Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h,
+                       PetscReal radius);
+  PetscInt Begin(PetscInt i) const { return start_[i]; }
+  PetscInt End(PetscInt i) const { return start_[i + 1]; }
+  const PetscInt *Data() const { return nbr_.data(); }
+  PetscInt NumPairs() const { return (PetscInt)nbr_.size(); }
+  // h values the list was built with (the validity check compares new h against these).
+  const std::vector<PetscReal> &BuildH() const { return hbuild_; }
+
+ private:
+  std::vector<PetscInt> start_, nbr_, cell_start_, cell_items_;
+  std::vector<PetscReal> hbuild_;
+};
+
+}  // namespace spmhd

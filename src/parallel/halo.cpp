@@ -1,0 +1,136 @@
+#include "parallel/halo.hpp"
+
+#include <cmath>
+
+namespace spmhd {
+
+Halo::~Halo() {
+  (void)Reset();
+  for (auto &u : units_) MPI_Type_free(&u.second);
+}
+
+PetscErrorCode Halo::Reset() {
+  PetscFunctionBegin;
+  if (sf_) PetscCall(PetscSFDestroy(&sf_));
+  nghost_ = 0;
+  shift_.clear();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Halo::Unit(PetscInt k, MPI_Datatype *t) const {
+  PetscFunctionBegin;
+  auto it = units_.find(k);
+  if (it == units_.end()) {
+    MPI_Datatype u;
+    PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)k, MPIU_REAL, &u));
+    PetscCallMPI(MPI_Type_commit(&u));
+    it = units_.emplace(k, u).first;
+  }
+  *t = it->second;
+  PetscFunctionReturn(0);
+}
+
+namespace {
+// Distance from point y to the axis-aligned box [lo, hi] along the active axes.
+inline PetscReal BoxDistance(const PetscReal y[3], const PetscReal lo[3], const PetscReal hi[3], int dim) {
+  PetscReal d2 = 0;
+  for (int d = 0; d < dim; ++d) {
+    PetscReal e = 0;
+    if (y[d] < lo[d]) e = lo[d] - y[d];
+    else if (y[d] > hi[d]) e = y[d] - hi[d];
+    d2 += e * e;
+  }
+  return std::sqrt(d2);
+}
+}  // namespace
+
+PetscErrorCode Halo::Build(const ParticleStore &store, PetscInt nown, const PetscReal *x, PetscInt stride, PetscReal width) {
+  PetscFunctionBegin;
+  PetscCall(Reset());
+  nown_ = nown;
+  width_ = width;
+  const Domain &dom = store.Dom();
+  const int dim = (int)dom.dim;
+  const PetscMPIInt size = store.Size(), me = store.Rank();
+  MPI_Comm comm = PetscObjectComm((PetscObject)store.swarm);
+  std::vector<std::array<PetscReal, 3>> blo(size), bhi(size);
+  for (PetscMPIInt r = 0; r < size; ++r) store.RankBox(r, blo[r].data(), bhi[r].data());
+  // Periodic image range per axis (several images when width exceeds the box length).
+  int nimg[3] = {0, 0, 0};
+  for (int d = 0; d < dim; ++d)
+    if (dom.periodic[d]) nimg[d] = (int)std::ceil(width / dom.L(d));
+  // Records to send: per destination rank, pairs (local index, packed image code).
+  std::vector<std::vector<PetscInt>> send(size);
+  const PetscReal *mylo = blo[me].data(), *myhi = bhi[me].data();
+  for (PetscInt p = 0; p < nown; ++p) {
+    const PetscReal *xp = x + p * stride;
+    // A particle deeper than `width` inside our block has no image near any other block.
+    PetscReal inner = PETSC_MAX_REAL;
+    for (int d = 0; d < dim; ++d) inner = std::min(inner, std::min(xp[d] - mylo[d], myhi[d] - xp[d]));
+    if (inner > width) continue;
+    for (int i = -nimg[0]; i <= nimg[0]; ++i)
+      for (int j = -nimg[1]; j <= nimg[1]; ++j)
+        for (int k = -nimg[2]; k <= nimg[2]; ++k) {
+          const int ijk[3] = {i, j, k};
+          PetscReal y[3];
+          for (int d = 0; d < 3; ++d) y[d] = xp[d] + (d < dim ? ijk[d] * dom.L(d) : 0.0);
+          const bool self_image = (i == 0 && j == 0 && k == 0);
+          for (PetscMPIInt r = 0; r < size; ++r) {
+            if (self_image && r == me) continue;
+            if (BoxDistance(y, blo[r].data(), bhi[r].data(), dim) < width) {
+              const PetscInt code = (i + 8) + 17 * ((j + 8) + 17 * (k + 8));
+              send[r].push_back(p);
+              send[r].push_back(code);
+            }
+          }
+        }
+  }
+  std::vector<PetscMPIInt> scount(size), rcount(size), sdisp(size + 1, 0), rdisp(size + 1, 0);
+  for (PetscMPIInt r = 0; r < size; ++r) scount[r] = (PetscMPIInt)send[r].size();
+  PetscCallMPI(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm));
+  for (PetscMPIInt r = 0; r < size; ++r) {
+    sdisp[r + 1] = sdisp[r] + scount[r];
+    rdisp[r + 1] = rdisp[r] + rcount[r];
+  }
+  std::vector<PetscInt> sbuf(sdisp[size]), rbuf(rdisp[size]);
+  for (PetscMPIInt r = 0; r < size; ++r) std::copy(send[r].begin(), send[r].end(), sbuf.begin() + sdisp[r]);
+  PetscCallMPI(MPI_Alltoallv(sbuf.data(), scount.data(), sdisp.data(), MPIU_INT, rbuf.data(), rcount.data(), rdisp.data(),
+                             MPIU_INT, comm));
+  nghost_ = rdisp[size] / 2;
+  PetscSFNode *remote;
+  PetscInt *ilocal;
+  PetscCall(PetscMalloc1(nghost_, &remote));
+  PetscCall(PetscMalloc1(nghost_, &ilocal));
+  shift_.resize(nghost_);
+  PetscInt g = 0;
+  for (PetscMPIInt r = 0; r < size; ++r)
+    for (PetscMPIInt q = rdisp[r]; q < rdisp[r + 1]; q += 2, ++g) {
+      remote[g].rank = r;
+      remote[g].index = rbuf[q];
+      ilocal[g] = nown + g;
+      const PetscInt code = rbuf[q + 1];
+      const int ijk[3] = {(int)(code % 17) - 8, (int)((code / 17) % 17) - 8, (int)(code / 289) - 8};
+      for (int d = 0; d < 3; ++d) shift_[g][d] = (d < dim) ? ijk[d] * dom.L(d) : 0.0;
+    }
+  PetscCall(PetscSFCreate(comm, &sf_));
+  PetscCall(PetscSFSetGraph(sf_, nown, nghost_, ilocal, PETSC_OWN_POINTER, remote, PETSC_OWN_POINTER));
+  PetscCall(PetscSFSetUp(sf_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const {
+  PetscFunctionBegin;
+  MPI_Datatype unit;
+  PetscCall(Unit(k, &unit));
+  PetscCall(PetscSFBcastBegin(sf_, unit, local, local, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(sf_, unit, local, local, MPI_REPLACE));
+  if (shift_offset >= 0) {
+    for (PetscInt g = 0; g < nghost_; ++g) {
+      PetscReal *y = local + (nown_ + g) * k + shift_offset;
+      for (int d = 0; d < 3; ++d) y[d] += shift_[g][d];
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

@@ -1,0 +1,43 @@
+// Ghost particles: copies of other ranks' particles and periodic images within `width` of this
+// rank's DMDA block, through one PetscSF (roots: owned particles, leaves: ghost slots appended
+// after the owned ones in the local work arrays, one leaf per image with its shift). Built once
+// per migration (or when a step outgrows it) and reused by every pass of every RHS evaluation.
+#pragma once
+#include <petscsf.h>
+
+#include <array>
+#include <map>
+#include <vector>
+
+#include "particles/store.hpp"
+
+namespace spmhd {
+
+class Halo {
+ public:
+  Halo() = default;
+  Halo(const Halo &) = delete;
+  Halo &operator=(const Halo &) = delete;
+  ~Halo();
+
+  // x: owned positions with stride `stride` (first 3 reals of each record).
+  PetscErrorCode Build(const ParticleStore &store, PetscInt nown, const PetscReal *x, PetscInt stride, PetscReal width);
+  // Fill ghost records (k reals each) of `local` (size (nown + nghost) * k) from the owned ones.
+  // If shift_offset >= 0, the ghost's periodic shift is added to reals [shift_offset, +3).
+  PetscErrorCode Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const;
+  PetscInt NumOwned() const { return nown_; }
+  PetscInt NumGhosts() const { return nghost_; }
+  PetscReal Width() const { return width_; }
+  const std::array<PetscReal, 3> &Shift(PetscInt g) const { return shift_[g]; }
+
+ private:
+  PetscErrorCode Reset();
+  PetscErrorCode Unit(PetscInt k, MPI_Datatype *t) const;
+  PetscSF sf_ = nullptr;
+  PetscInt nown_ = 0, nghost_ = 0;
+  PetscReal width_ = 0;
+  std::vector<std::array<PetscReal, 3>> shift_;
+  mutable std::map<PetscInt, MPI_Datatype> units_;
+};
+
+}  // namespace spmhd

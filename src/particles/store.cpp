@@ -1,0 +1,239 @@
+#include "particles/store.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace spmhd {
+
+namespace {
+// Names and element sizes of the swarm fields that every particle carries.
+constexpr const char *kFieldState = "state";
+constexpr const char *kFieldGid = "gid";
+constexpr const char *kFieldMass = "mass";
+constexpr const char *kFieldFlag = "flag";
+constexpr const char *kFieldAux = "aux";
+constexpr const char *kFieldRate = "rate";
+}  // namespace
+
+ParticleStore::~ParticleStore() { (void)Destroy(); }
+
+PetscErrorCode ParticleStore::Destroy() {
+  PetscFunctionBegin;
+  if (swarm) PetscCall(DMDestroy(&swarm));
+  if (da) PetscCall(DMDestroy(&da));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std::array<PetscReal, 3> &grid_lo,
+                                     const std::array<PetscReal, 3> &grid_hi, PetscReal cell_min, PetscInt nv) {
+  PetscFunctionBegin;
+  comm_ = comm;
+  dom_ = dom;
+  glo_ = grid_lo;
+  ghi_ = grid_hi;
+  nvar = nv;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank_));
+  PetscCallMPI(MPI_Comm_size(comm, &size_));
+  PetscCheck(cell_min > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "cell size must be positive (got %g)", (double)cell_min);
+  for (int d = 0; d < 3; ++d) {
+    if (d < dom.dim) {
+      M_[d] = std::max<PetscInt>(1, (PetscInt)std::floor((ghi_[d] - glo_[d]) / cell_min));
+    } else {
+      M_[d] = 1;
+    }
+  }
+  // Need at least one cell per rank along each axis the DMDA splits; PETSc chooses the split.
+  DMBoundaryType bt[3];
+  for (int d = 0; d < 3; ++d) bt[d] = (d < dom.dim && dom.periodic[d]) ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
+  PetscInt ncells = M_[0] * M_[1] * M_[2];
+  PetscCheck(ncells >= size_, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "the DMDA cell grid has %" PetscInt_FMT " cells (cell size >= kernel support %g) but %d ranks: use fewer ranks or a larger problem",
+             ncells, (double)cell_min, size_);
+  if (dom.dim == 1) {
+    PetscCall(DMDACreate1d(comm, bt[0], M_[0], 1, 0, nullptr, &da));
+  } else if (dom.dim == 2) {
+    PetscCall(DMDACreate2d(comm, bt[0], bt[1], DMDA_STENCIL_BOX, M_[0], M_[1], PETSC_DECIDE, PETSC_DECIDE, 1, 0, nullptr,
+                           nullptr, &da));
+  } else {
+    PetscCall(DMDACreate3d(comm, bt[0], bt[1], bt[2], DMDA_STENCIL_BOX, M_[0], M_[1], M_[2], PETSC_DECIDE, PETSC_DECIDE,
+                           PETSC_DECIDE, 1, 0, nullptr, nullptr, nullptr, &da));
+  }
+  PetscCall(DMSetFromOptions(da));
+  PetscCall(DMSetUp(da));
+  PetscCall(DMDASetUniformCoordinates(da, glo_[0], ghi_[0], glo_[1], ghi_[1], glo_[2], ghi_[2]));
+  PetscInt m, n, p;
+  PetscCall(DMDAGetInfo(da, nullptr, nullptr, nullptr, nullptr, &m, &n, &p, nullptr, nullptr, nullptr, nullptr, nullptr,
+                        nullptr));
+  procs_ = {m, dom.dim > 1 ? n : 1, dom.dim > 2 ? p : 1};
+  const PetscInt *lxyz[3] = {nullptr, nullptr, nullptr};
+  PetscCall(DMDAGetOwnershipRanges(da, &lxyz[0], &lxyz[1], &lxyz[2]));
+  for (int d = 0; d < 3; ++d) {
+    dx_[d] = (ghi_[d] - glo_[d]) / (PetscReal)M_[d];
+    cell_to_proc_[d].assign(M_[d], 0);
+    proc_start_[d].assign(procs_[d] + 1, 0);
+    for (PetscInt q = 0; q < procs_[d]; ++q) {
+      PetscInt cnt = (d < dom.dim) ? lxyz[d][q] : 1;
+      proc_start_[d][q + 1] = proc_start_[d][q] + cnt;
+      for (PetscInt c = proc_start_[d][q]; c < proc_start_[d][q + 1]; ++c) cell_to_proc_[d][c] = q;
+    }
+  }
+
+  PetscCall(DMCreate(comm, &swarm));
+  PetscCall(DMSetType(swarm, DMSWARM));
+  PetscCall(DMSetDimension(swarm, dom.dim));
+  PetscCall(DMSwarmSetType(swarm, DMSWARM_BASIC));
+  PetscCall(DMSwarmSetCellDM(swarm, da));
+  PetscCall(DMSwarmInitializeFieldRegister(swarm));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldState, nvar, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldGid, 1, PETSC_INT64));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldMass, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldFlag, 1, PETSC_INT));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldAux, kNaux, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldRate, nvar, PETSC_REAL));
+  PetscCall(DMSwarmFinalizeFieldRegister(swarm));
+  PetscCall(DMSwarmSetLocalSizes(swarm, 0, 1024));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticleStore::LocalSize(PetscInt *n) const {
+  PetscFunctionBegin;
+  PetscCall(DMSwarmGetLocalSize(swarm, n));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticleStore::Add(PetscInt n, const PetscReal *state, const PetscInt64 *gid, const PetscReal *m,
+                                  const PetscInt *flag, const PetscReal *aux) {
+  PetscFunctionBegin;
+  PetscInt n0;
+  PetscCall(DMSwarmGetLocalSize(swarm, &n0));
+  PetscCall(DMSwarmAddNPoints(swarm, n));
+  PetscReal *s, *ms, *ax;
+  PetscInt64 *g;
+  PetscInt *f;
+  PetscCall(DMSwarmGetField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
+  PetscCall(DMSwarmGetField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
+  PetscCall(DMSwarmGetField(swarm, kFieldMass, nullptr, nullptr, (void **)&ms));
+  PetscCall(DMSwarmGetField(swarm, kFieldFlag, nullptr, nullptr, (void **)&f));
+  PetscCall(DMSwarmGetField(swarm, kFieldAux, nullptr, nullptr, (void **)&ax));
+  std::copy(state, state + n * nvar, s + n0 * nvar);
+  std::copy(gid, gid + n, g + n0);
+  std::copy(m, m + n, ms + n0);
+  std::copy(flag, flag + n, f + n0);
+  std::copy(aux, aux + n * kNaux, ax + n0 * kNaux);
+  PetscReal *rt;
+  PetscCall(DMSwarmGetField(swarm, kFieldRate, nullptr, nullptr, (void **)&rt));
+  std::fill(rt + n0 * nvar, rt + (n0 + n) * nvar, 0.0);
+  PetscCall(DMSwarmRestoreField(swarm, kFieldRate, nullptr, nullptr, (void **)&rt));
+  PetscCall(DMSwarmRestoreField(swarm, kFieldAux, nullptr, nullptr, (void **)&ax));
+  PetscCall(DMSwarmRestoreField(swarm, kFieldFlag, nullptr, nullptr, (void **)&f));
+  PetscCall(DMSwarmRestoreField(swarm, kFieldMass, nullptr, nullptr, (void **)&ms));
+  PetscCall(DMSwarmRestoreField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
+  PetscCall(DMSwarmRestoreField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
+  PetscFunctionReturn(0);
+}
+
+PetscMPIInt ParticleStore::OwnerRank(const PetscReal x[3]) const {
+  PetscInt q[3] = {0, 0, 0};
+  for (int d = 0; d < dom_.dim; ++d) {
+    PetscInt c = (PetscInt)std::floor((x[d] - glo_[d]) / dx_[d]);
+    c = std::min(std::max<PetscInt>(c, 0), M_[d] - 1);
+    q[d] = cell_to_proc_[d][c];
+  }
+  return (PetscMPIInt)(q[0] + procs_[0] * (q[1] + procs_[1] * q[2]));
+}
+
+void ParticleStore::RankBox(PetscMPIInt r, PetscReal lo[3], PetscReal hi[3]) const {
+  PetscInt q[3] = {r % procs_[0], (r / procs_[0]) % procs_[1], r / (procs_[0] * procs_[1])};
+  for (int d = 0; d < 3; ++d) {
+    if (d < dom_.dim) {
+      lo[d] = glo_[d] + dx_[d] * (PetscReal)proc_start_[d][q[d]];
+      hi[d] = glo_[d] + dx_[d] * (PetscReal)proc_start_[d][q[d] + 1];
+      if (!dom_.periodic[d]) {  // outermost ranks own everything beyond the grid box too
+        if (proc_start_[d][q[d]] == 0) lo[d] = -PETSC_MAX_REAL;
+        if (proc_start_[d][q[d] + 1] == M_[d]) hi[d] = PETSC_MAX_REAL;
+      }
+    } else {
+      lo[d] = -PETSC_MAX_REAL;
+      hi[d] = PETSC_MAX_REAL;
+    }
+  }
+}
+
+PetscErrorCode ParticleStore::WrapAndAssign() {
+  PetscFunctionBegin;
+  PetscInt n;
+  PetscReal *s;
+  PetscInt *rk;
+  PetscCall(DMSwarmGetLocalSize(swarm, &n));
+  PetscCall(DMSwarmGetField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
+  PetscCall(DMSwarmGetField(swarm, DMSwarmField_rank, nullptr, nullptr, (void **)&rk));
+  for (PetscInt p = 0; p < n; ++p) {
+    PetscReal *x = s + p * nvar;
+    for (int d = 0; d < dom_.dim; ++d) {
+      if (!dom_.periodic[d]) continue;
+      const PetscReal L = dom_.L(d);
+      if (x[d] < dom_.lo[d] || x[d] >= dom_.hi[d]) {
+        x[d] = dom_.lo[d] + (x[d] - dom_.lo[d]) - L * std::floor((x[d] - dom_.lo[d]) / L);
+        if (x[d] >= dom_.hi[d]) x[d] = dom_.lo[d];  // rounding of x = hi - tiny
+      }
+    }
+    rk[p] = OwnerRank(x);
+  }
+  PetscCall(DMSwarmRestoreField(swarm, DMSwarmField_rank, nullptr, nullptr, (void **)&rk));
+  PetscCall(DMSwarmRestoreField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
+  PetscFunctionReturn(0);
+}
+
+// Permute every swarm field so that local particles are in ascending global id.
+PetscErrorCode ParticleStore::SortById() {
+  PetscFunctionBegin;
+  PetscInt n;
+  PetscCall(DMSwarmGetLocalSize(swarm, &n));
+  PetscInt64 *g;
+  PetscCall(DMSwarmGetField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
+  std::vector<PetscInt> perm(n);
+  std::iota(perm.begin(), perm.end(), 0);
+  bool sorted = std::is_sorted(g, g + n);
+  if (!sorted) std::sort(perm.begin(), perm.end(), [g](PetscInt a, PetscInt b) { return g[a] < g[b]; });
+  PetscCall(DMSwarmRestoreField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
+  if (sorted) PetscFunctionReturn(0);
+  const char *names[] = {kFieldState, kFieldGid, kFieldMass, kFieldFlag, kFieldAux, kFieldRate};
+  std::vector<char> tmp;
+  for (const char *name : names) {
+    PetscInt bs;
+    PetscDataType type;
+    char *a;
+    size_t sz;
+    PetscCall(DMSwarmGetField(swarm, name, &bs, &type, (void **)&a));
+    PetscCall(PetscDataTypeGetSize(type, &sz));
+    const size_t rec = sz * (size_t)bs;
+    tmp.assign(a, a + rec * (size_t)n);
+    for (PetscInt p = 0; p < n; ++p) std::copy(&tmp[rec * perm[p]], &tmp[rec * perm[p]] + rec, a + rec * p);
+    PetscCall(DMSwarmRestoreField(swarm, name, &bs, &type, (void **)&a));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticleStore::Migrate(PetscBool *sizes_changed) {
+  PetscFunctionBegin;
+  PetscInt nbefore, nafter;
+  PetscCall(DMSwarmGetLocalSize(swarm, &nbefore));
+  PetscCall(WrapAndAssign());
+  PetscCall(DMSwarmMigrate(swarm, PETSC_TRUE));
+  PetscCall(DMSwarmGetLocalSize(swarm, &nafter));
+  PetscInt64 nloc = nafter, nglob = 0;
+  PetscCallMPI(MPI_Allreduce(&nloc, &nglob, 1, MPIU_INT64, MPI_SUM, comm_));
+  if (nglobal_ == 0) nglobal_ = nglob;
+  PetscCheck(nglob == nglobal_, comm_, PETSC_ERR_PLIB, "particle migration lost particles: %" PetscInt64_FMT " of %" PetscInt64_FMT " remain",
+             nglob, nglobal_);
+  PetscCall(SortById());
+  if (sizes_changed) {
+    PetscMPIInt local = nbefore != nafter, any = 0;
+    PetscCallMPI(MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_LOR, comm_));
+    *sizes_changed = any ? PETSC_TRUE : PETSC_FALSE;
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

@@ -1,0 +1,61 @@
+// Particles in a DMSwarm whose cell DM is a DMDA background grid. The DMDA cells (no smaller
+// than the kernel support at the largest initial h) carry the domain decomposition: a rank owns
+// the particles inside its block of cells. Migration wraps periodic coordinates itself (3.18's
+// DMSwarmMigrate does not), writes the destination rank, migrates, checks the global count and
+// sorts each rank's particles by global id so that every run is reproducible to the last bit.
+#pragma once
+#include <petscdmda.h>
+#include <petscdmswarm.h>
+
+#include <array>
+#include <vector>
+
+#include "core/context.hpp"
+
+namespace spmhd {
+
+class ParticleStore {
+ public:
+  ParticleStore() = default;
+  ParticleStore(const ParticleStore &) = delete;
+  ParticleStore &operator=(const ParticleStore &) = delete;
+  ~ParticleStore();
+
+  // grid_lo/hi: the box the DMDA covers (domain plus boundary layers on non-periodic axes).
+  PetscErrorCode Create(MPI_Comm comm, const Domain &dom, const std::array<PetscReal, 3> &grid_lo,
+                        const std::array<PetscReal, 3> &grid_hi, PetscReal cell_min, PetscInt nvar);
+  PetscErrorCode Destroy();
+
+  // Appends n particles on this rank (any rank: Migrate sends them home).
+  PetscErrorCode Add(PetscInt n, const PetscReal *state, const PetscInt64 *gid, const PetscReal *m,
+                     const PetscInt *flag, const PetscReal *aux);
+  PetscErrorCode Migrate(PetscBool *sizes_changed);
+  PetscErrorCode LocalSize(PetscInt *n) const;
+  PetscInt64 GlobalCount() const { return nglobal_; }
+
+  PetscMPIInt OwnerRank(const PetscReal x[3]) const;
+  // Box owned by rank r (in the grid box coordinates); inactive axes span everything.
+  void RankBox(PetscMPIInt r, PetscReal lo[3], PetscReal hi[3]) const;
+  PetscMPIInt Size() const { return size_; }
+  PetscMPIInt Rank() const { return rank_; }
+  const Domain &Dom() const { return dom_; }
+  PetscReal CellSize(int d) const { return dx_[d]; }
+  PetscInt NumCells(int d) const { return M_[d]; }
+
+  DM swarm = nullptr;
+  DM da = nullptr;
+  PetscInt nvar = 0;
+
+ private:
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  PetscMPIInt rank_ = 0, size_ = 1;
+  Domain dom_;
+  std::array<PetscReal, 3> glo_{}, ghi_{}, dx_{{1, 1, 1}};
+  std::array<PetscInt, 3> M_{{1, 1, 1}}, procs_{{1, 1, 1}};
+  std::array<std::vector<PetscInt>, 3> cell_to_proc_, proc_start_;
+  PetscInt64 nglobal_ = 0;
+  PetscErrorCode WrapAndAssign();
+  PetscErrorCode SortById();
+};
+
+}  // namespace spmhd

@@ -1,0 +1,91 @@
+#include <cmath>
+
+#include "setups/setups.hpp"
+
+namespace spmhd {
+
+PetscErrorCode SetupSod(SetupContext *);
+PetscErrorCode SetupKelvinHelmholtz(SetupContext *);
+PetscErrorCode SetupLattice(SetupContext *);
+
+namespace {
+PetscFunctionList g_setups = nullptr;
+std::vector<SetupFn> g_all;
+}
+
+PetscErrorCode SetupRegisterAll() {
+  PetscFunctionBegin;
+  if (g_setups) PetscFunctionReturn(0);
+  const std::pair<const char *, SetupFn> list[] = {
+      {"sod", SetupSod}, {"kelvin_helmholtz", SetupKelvinHelmholtz}, {"lattice", SetupLattice}};
+  for (const auto &s : list) {
+    PetscCall(PetscFunctionListAdd(&g_setups, s.first, s.second));
+    g_all.push_back(s.second);
+  }
+  PetscCall(PetscRegisterFinalize(SetupFinalize));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SetupFinalize() {
+  PetscFunctionBegin;
+  PetscCall(PetscFunctionListDestroy(&g_setups));
+  g_all.clear();
+  PetscFunctionReturn(0);
+}
+
+PetscFunctionList SetupList() { return g_setups; }
+const std::vector<SetupFn> &SetupAll() { return g_all; }
+
+PetscErrorCode SetupFind(const char *name, SetupFn *fn) {
+  PetscFunctionBegin;
+  PetscCall(PetscFunctionListFind(g_setups, name, fn));
+  PetscFunctionReturn(0);
+}
+
+void EvenSplit(MPI_Comm comm, PetscInt64 N, PetscInt64 *begin, PetscInt64 *end) {
+  PetscMPIInt rank, size;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  *begin = N * rank / size;
+  *end = N * (rank + 1) / size;
+}
+
+PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
+                             PetscBool close_packed, std::vector<PetscReal> *x) {
+  PetscFunctionBegin;
+  x->clear();
+  PetscReal dx[3] = {1, 1, 1};
+  PetscInt nn[3] = {1, 1, 1};
+  for (int d = 0; d < dim; ++d) {
+    nn[d] = n[d];
+    dx[d] = (hi[d] - lo[d]) / (PetscReal)n[d];
+  }
+  if (!close_packed || dim == 1) {
+    for (PetscInt k = 0; k < nn[2]; ++k)
+      for (PetscInt j = 0; j < nn[1]; ++j)
+        for (PetscInt i = 0; i < nn[0]; ++i) {
+          const PetscInt ijk[3] = {i, j, k};
+          for (int d = 0; d < 3; ++d) x->push_back(d < dim ? lo[d] + (ijk[d] + 0.5) * dx[d] : 0.0);
+        }
+  } else if (dim == 2) {  // hexagonal: odd rows shifted by half a spacing (n[1] even for periodicity)
+    for (PetscInt j = 0; j < nn[1]; ++j)
+      for (PetscInt i = 0; i < nn[0]; ++i) {
+        x->push_back(lo[0] + (i + 0.25 + 0.5 * (j % 2)) * dx[0]);
+        x->push_back(lo[1] + (j + 0.5) * dx[1]);
+        x->push_back(0.0);
+      }
+  } else {  // face-centred cubic: 4 points per cubic cell
+    const PetscReal basis[4][3] = {{0.25, 0.25, 0.25}, {0.75, 0.75, 0.25}, {0.75, 0.25, 0.75}, {0.25, 0.75, 0.75}};
+    for (PetscInt k = 0; k < nn[2]; ++k)
+      for (PetscInt j = 0; j < nn[1]; ++j)
+        for (PetscInt i = 0; i < nn[0]; ++i)
+          for (int b = 0; b < 4; ++b) {
+            const PetscInt ijk[3] = {i, j, k};
+            for (int d = 0; d < 3; ++d) x->push_back(lo[d] + (ijk[d] + basis[b][d]) * dx[d]);
+          }
+  }
+  (void)comm;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

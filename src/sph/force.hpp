@@ -1,0 +1,21 @@
+// Hydrodynamic force and energy equations in grad-h form (Price 2012, J. Comput. Phys. 231, 759,
+// eqs. 34-35 with the Omega terms) with artificial viscosity written as a pressure-like term
+// q_i = -1/2 rho_i alpha_i v_sig,i (v_ij . r_hat) for approaching pairs, v_sig,i = c_i + beta |v_ij . r_hat|
+// (Monaghan 1997; Price et al. 2018, PASA 35, e031, eqs. 39-41), and artificial conductivity
+// du_i/dt += sum_j m_j alpha_u v_sig^u (u_i - u_j) (F_i/(Omega_i rho_i) + F_j/(Omega_j rho_j))/2 with
+// v_sig^u = sqrt(|P_i - P_j| / rho_ij) (Price 2008, J. Comput. Phys. 227, 10040).
+#pragma once
+#include "sph/local.hpp"
+
+namespace spmhd {
+
+struct ForceResult {
+  PetscReal dt_courant = PETSC_MAX_REAL;  // min_i cfl h_i / v_sig,i
+  PetscReal dt_force = PETSC_MAX_REAL;    // min_i cforce sqrt(h_i / |a_i|)
+};
+
+// rates: nown * nvar, d/dt of every slot of the packed state of owned particles.
+PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
+                         PetscReal *rates, ForceResult *res);
+
+}  // namespace spmhd

@@ -1,0 +1,22 @@
+// The per-RHS working set seen by the SPH passes: owned particles first, then ghosts.
+#pragma once
+#include <petscsys.h>
+
+#include <vector>
+
+#include "core/context.hpp"
+#include "neighbours/neighbour_list.hpp"
+
+namespace spmhd {
+
+struct LocalParticles {
+  PetscInt nown = 0, nloc = 0, nvar = 0;
+  std::vector<PetscReal> S;     // nloc * nvar packed state (ghost positions already shifted)
+  std::vector<PetscReal> q;     // nloc * kNq density-pass quantities (see enum Q)
+  std::vector<PetscReal> curlv; // nown |curl v| (for the Cullen-Dehnen limiter)
+  const PetscReal *X(PetscInt i) const { return &S[i * nvar]; }
+  PetscReal Q(PetscInt i, int k) const { return q[i * kNq + k]; }
+  PetscReal &Q(PetscInt i, int k) { return q[i * kNq + k]; }
+};
+
+}  // namespace spmhd
