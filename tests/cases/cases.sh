@@ -1,0 +1,156 @@
+#!/usr/bin/env bash
+# Case tests driven by ctest: cases.sh TEST BUILD_DIR. Each test asserts numbers (see each block).
+set -u
+T=$1; B=$2
+BIN=$B/bin/spmhd; CMP=$B/tests/snapcmp; SODERR=$B/tests/sod_error
+MPI="mpiexec --allow-run-as-root --oversubscribe"
+W=$(mktemp -d /tmp/spmhd-test-$T.XXXXXX); trap 'rm -rf "$W"' EXIT
+fail=0
+check() { # check NAME VALUE OP LIMIT   (awk comparison, prints the number)
+  if awk -v v="$2" -v l="$4" "BEGIN{exit !(v $3 l)}"; then echo "ok   $1 = $2 ($3 $4)"; else echo "FAIL $1 = $2 (want $3 $4)"; fail=1; fi
+}
+run() { "$@" > "$W/log" 2>&1 || { echo "FAIL command: $*"; cat "$W/log"; exit 1; }; }
+
+case $T in
+lattice_density)
+  # Periodic uniform lattices: SPH density equals the lattice value to 1e-3 for every kernel.
+  # The lattice error depends on hfact alone (not on N); at the default hfact M4 on fcc and the
+  # Wendland kernels carry the known positive density bias of Wendland functions (Dehnen & Aly
+  # 2012, MNRAS 425, 1068, sec. 4): those rows use the larger hfact given, and the default-hfact
+  # Wendland rows are held to 1.2e-2.
+  while read -r k d lt hf tol; do
+    nx=12; [ "$d" = 2 ] && nx=32
+    opt=""; [ "$hf" != "-" ] && opt="-sph_hfact $hf"
+    run $BIN -setup lattice -dim $d -nx $nx -lattice_type $lt -sph_kernel $k $opt -t_final 0 -output_dir $W/l -quiet
+    grep -q "h iteration" $W/log && { echo "FAIL h iteration for $k"; fail=1; }
+    $CMP const $W/l/snap_00000.h5 rho 1 $tol | sed "s/^/$k dim=$d $lt hfact=$hf: /" || fail=1
+  done <<'TABLE'
+m4 2 cubic - 1e-3
+m4 2 close_packed - 1e-3
+m4 3 cubic - 1e-3
+m4 3 close_packed 1.25 1e-3
+m5 2 cubic - 1e-3
+m5 2 close_packed - 1e-3
+m5 3 cubic - 1e-3
+m5 3 close_packed - 1e-3
+m6 2 cubic - 1e-3
+m6 2 close_packed - 1e-3
+m6 3 cubic - 1e-3
+m6 3 close_packed - 1e-3
+gaussian 2 cubic - 1e-3
+gaussian 2 close_packed - 1e-3
+gaussian 3 cubic - 1e-3
+gaussian 3 close_packed - 1e-3
+wendland_c2 2 cubic 2.4 1e-3
+wendland_c2 2 close_packed 2.4 1e-3
+wendland_c2 3 cubic 2.4 1e-3
+wendland_c2 3 close_packed 2.4 1e-3
+wendland_c4 2 cubic 2.0 1e-3
+wendland_c4 3 close_packed 2.0 1e-3
+wendland_c6 2 close_packed 2.0 1e-3
+wendland_c6 3 cubic 2.0 1e-3
+wendland_c2 3 cubic - 1.2e-2
+wendland_c4 2 close_packed - 1.2e-2
+wendland_c6 3 close_packed - 1.2e-2
+TABLE
+  ;;
+ranks)
+  # The same particles on 1, 2 and 4 ranks: density, h and the full RHS (restart/rate) agree to
+  # 1e-12 relative (halo, periodic images and boundary particles correct).
+  for c in "-setup lattice -dim 3 -nx 12 -lattice_noise 0.2 -lattice_vnoise 0.3" \
+           "-setup lattice -dim 2 -nx 40 -lattice_type close_packed -lattice_noise 0.2 -lattice_vnoise 0.3 -sph_kernel wendland_c4" \
+           "-setup sod -dim 1 -nx 200" "-setup sod -dim 3 -nx 48 -ny 6" \
+           "-setup kelvin_helmholtz -nx 48 -av_switch mm97"; do
+    for n in 1 2 4; do run $MPI -n $n $BIN $c -t_final 0 -output_dir $W/r$n -quiet; done
+    for n in 2 4; do
+      $CMP diff $W/r1/snap_00000.h5 $W/r$n/snap_00000.h5 rho,h,restart/rate 1e-12 | sed "s/^/[$c] np=$n: /" || fail=1
+    done
+  done
+  ;;
+sod)
+  # Sod shock tube vs the exact Riemann solution at t = 0.2: L1 errors below thresholds set from
+  # the convergence study (bench/README.md) and observed order >= 0.8 from nx = 200 to 800.
+  declare -A E
+  for nx in 200 400 800; do
+    run $BIN -options_file $(dirname $0)/../../options/sod.opts -nx $nx -output_dir $W/s$nx -quiet
+    read -r _ _ _ _ _ r v p u < <($SODERR $W/s$nx/snap_00001.h5)
+    E[$nx,rho]=$r; E[$nx,v]=$v; E[$nx,P]=$p
+  done
+  check "L1 rho nx=200" ${E[200,rho]} "<" 1.2e-2; check "L1 v nx=200" ${E[200,v]} "<" 3.5e-2; check "L1 P nx=200" ${E[200,P]} "<" 1.2e-2
+  check "L1 rho nx=400" ${E[400,rho]} "<" 7e-3;   check "L1 v nx=400" ${E[400,v]} "<" 2.2e-2; check "L1 P nx=400" ${E[400,P]} "<" 6.5e-3
+  check "L1 rho nx=800" ${E[800,rho]} "<" 4e-3;   check "L1 v nx=800" ${E[800,v]} "<" 9e-3;   check "L1 P nx=800" ${E[800,P]} "<" 3.5e-3
+  for f in rho v P; do
+    o=$(awk -v a=${E[200,$f]} -v b=${E[800,$f]} 'BEGIN{print log(a/b)/log(4)}')
+    check "order $f" $o ">=" 0.8
+  done
+  ;;
+sod_switches)
+  # Every -av_switch and the 3D slab variant reach the same Sod accuracy.
+  for sw in none mm97 cd10; do
+    run $BIN -options_file $(dirname $0)/../../options/sod.opts -nx 400 -av_switch $sw -av_alpha_min 0.1 -output_dir $W/sw -quiet
+    read -r _ _ _ _ _ r v p u < <($SODERR $W/sw/snap_00001.h5)
+    check "L1 rho av_switch=$sw" $r "<" 6e-3; check "L1 v av_switch=$sw" $v "<" 2e-2
+  done
+  run $MPI -n 2 $BIN -options_file $(dirname $0)/../../options/sod_3d.opts -output_dir $W/s3 -quiet
+  read -r _ _ _ _ _ r v p u < <($SODERR $W/s3/snap_00001.h5)
+  # coarse slab (right-state spacing 1/64): measured L1 rho 3.6e-2, P 4.2e-2
+  check "L1 rho 3D slab" $r "<" 4.5e-2; check "L1 P 3D slab" $p "<" 5e-2
+  ;;
+conservation)
+  # Periodic KH box: total momentum conserved to 1e-12 relative (to sum m|v| ~ sqrt(2 M E_kin))
+  # over 100 steps for every explicit TS type; total energy error below 1e-3 with rk4 at the
+  # default CFL (to t = 0.3) and leapfrog.
+  for ts in "-ts_type rk -ts_rk_type 4" "-ts_type rk -ts_rk_type 2a" "-ts_type rk -ts_rk_type 3" "-ts_type ssp" "-ts_type euler" "-ts_type leapfrog"; do
+    run $MPI -n 2 $BIN -setup kelvin_helmholtz -nx 32 $ts -max_steps 100 -t_final 10 -output_dir $W/c -quiet
+    dp=$(awk -F, 'NR==2{px=$8;py=$9;e=$4} END{d=sqrt(($8-px)^2+($9-py)^2); print d/sqrt(2*e)}' $W/c/diagnostics.csv)
+    check "momentum drift [$ts]" $dp "<" 1e-12
+  done
+  for ts in "-ts_type rk -ts_rk_type 4" "-ts_type leapfrog"; do
+    run $MPI -n 2 $BIN -setup kelvin_helmholtz -nx 32 $ts -t_final 0.3 -output_dir $W/e -quiet
+    de=$(awk -F, 'NR==2{e0=$7} END{d=($7-e0)/e0; if(d<0)d=-d; print d}' $W/e/diagnostics.csv)
+    check "energy error [$ts]" $de "<" 1e-3
+  done
+  ;;
+restart)
+  # 20 steps equal 10 steps + restart + 10 steps to the last bit (rk4 and leapfrog, 2 ranks).
+  for ts in "-ts_type rk" "-ts_type leapfrog" "-ts_type rk -av_switch cd10"; do
+    base="-setup kelvin_helmholtz -nx 32 $ts -t_final 10 -quiet"
+    run $MPI -n 2 $BIN $base -max_steps 20 -output_dir $W/a
+    run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b
+    run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b -restart $W/b/snap_00001.h5
+    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00002.h5 x,v,rho,h,u,restart/state,restart/aux,restart/rate 0 | sed "s/^/[$ts] /" || fail=1
+  done
+  ;;
+bad_input)
+  # Bad input: non-zero exit and a one-line message naming the option or file.
+  expect() { # expect TEXT command...
+    local text=$1; shift
+    if "$@" > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
+    if grep -q -- "$text" $W/o; then echo "ok   '$*' -> $(grep -m1 -- "$text" $W/o)"; else echo "FAIL no '$text' in output of: $*"; cat $W/o; fail=1; fi
+  }
+  expect "sph_kernel" $BIN -setup lattice -dim 2 -sph_kernel nonsense -output_dir $W/x
+  expect "sph_hfact" $BIN -setup lattice -dim 2 -sph_hfact -1 -output_dir $W/x
+  expect "nx" $BIN -setup lattice -dim 2 -nx 0 -output_dir $W/x
+  expect "nx" $BIN -setup sod -nx 0 -output_dir $W/x
+  expect "av_switch" $BIN -setup sod -av_switch bogus -output_dir $W/x
+  expect "setup" $BIN -setup nosuchcase -output_dir $W/x
+  expect "$W/missing.h5" $BIN -setup sod -restart $W/missing.h5 -output_dir $W/x
+  head -c 4096 /dev/urandom > $W/corrupt.h5
+  expect "$W/corrupt.h5" $BIN -setup sod -restart $W/corrupt.h5 -output_dir $W/x
+  ;;
+help)
+  # -help lists every option with its default and exits 0.
+  $BIN -help > $W/h 2>&1 || { echo "FAIL -help exit status"; fail=1; }
+  for o in -setup -dim -nx -ny -nz -t_final -output_dir -output_dt -restart -sph_kernel -sph_hfact -sph_htol -sph_cfl \
+           -sph_cforce -eos_type -eos_gamma -av_switch -av_alpha -av_alpha_min -ac_alpha -ts_type -integrator -quiet \
+           -lattice_type -kh_ramp -sod_rho_left; do
+    grep -q -- "$o" $W/h && echo "ok   $o listed" || { echo "FAIL $o missing from -help"; fail=1; }
+  done
+  for v in m4 m5 m6 wendland_c2 wendland_c4 wendland_c6 gaussian mm97 cd10 isothermal; do
+    grep -q -- "$v" $W/h && echo "ok   value $v listed" || { echo "FAIL value $v missing from -help"; fail=1; }
+  done
+  ;;
+*) echo "unknown test $T"; exit 2;;
+esac
+[ $fail = 0 ] && echo "PASS $T" || echo "FAILED $T"
+exit $fail

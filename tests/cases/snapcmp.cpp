@@ -1,0 +1,69 @@
+// Snapshot checks for the case tests.
+//   snapcmp diff A.h5 B.h5 FIELD[,FIELD...] TOL   max |a-b| / max|a| per field <= TOL (TOL 0: bit-identical)
+//   snapcmp const A.h5 FIELD VALUE TOL            max |f - VALUE| / |VALUE| over particles <= TOL
+// Prints the measured numbers; exit status 1 when a check fails.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include "io/snapshot.hpp"
+
+static std::string Key(const std::string &f) { return f; }
+
+int main(int argc, char **argv) {
+  PetscCall(PetscInitialize(&argc, &argv, nullptr, nullptr));
+  int fail = 0;
+  const std::string mode = argc > 1 ? argv[1] : "";
+  if (mode == "diff" && argc == 6) {
+    spmhd::io::SnapshotData a, b;
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[3], &b));
+    const double tol = std::atof(argv[5]);
+    std::stringstream ss(argv[4]);
+    std::string f;
+    if (a.nglobal != b.nglobal) {
+      std::printf("particle counts differ: %lld vs %lld\n", (long long)a.nglobal, (long long)b.nglobal);
+      fail = 1;
+    }
+    while (!fail && std::getline(ss, f, ',')) {
+      const std::string k = Key(f);
+      if (!a.fields.count(k) || !b.fields.count(k)) {
+        std::printf("field %s missing\n", k.c_str());
+        fail = 1;
+        break;
+      }
+      const auto &x = a.fields[k], &y = b.fields[k];
+      double scale = 0, diff = 0;
+      for (size_t i = 0; i < x.size(); ++i) {
+        scale = std::max(scale, std::fabs(x[i]));
+        diff = std::max(diff, std::fabs(x[i] - y[i]));
+      }
+      const double rel = scale > 0 ? diff / scale : diff;
+      const bool ok = tol == 0 ? diff == 0 : rel <= tol;
+      std::printf("%-14s max|a-b|/max|a| = %.3e (tol %.1e) %s\n", k.c_str(), rel, tol, ok ? "ok" : "FAIL");
+      fail |= !ok;
+    }
+  } else if (mode == "const" && argc == 6) {
+    spmhd::io::SnapshotData a;
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
+    const std::string k = argv[3];
+    const double val = std::atof(argv[4]), tol = std::atof(argv[5]);
+    if (!a.fields.count(k)) {
+      std::printf("field %s missing\n", k.c_str());
+      fail = 1;
+    } else {
+      double err = 0;
+      for (double x : a.fields[k]) err = std::max(err, std::fabs(x - val) / std::fabs(val));
+      const bool ok = err <= tol;
+      std::printf("%s: max |f - %g|/%g = %.3e (tol %.1e) %s\n", k.c_str(), val, val, err, tol, ok ? "ok" : "FAIL");
+      fail |= !ok;
+    }
+  } else {
+    std::fprintf(stderr, "usage: snapcmp diff A.h5 B.h5 FIELDS TOL | snapcmp const A.h5 FIELD VALUE TOL\n");
+    fail = 2;
+  }
+  PetscCall(PetscFinalize());
+  return fail;
+}
