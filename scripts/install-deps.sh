@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# Install the Debian packages spmhd builds against (petsc-dev 3.18 with hypre + HDF5,
-# SUNDIALS 6.4 with NVECTOR_PETSC, HDF5 for OpenMPI, OpenMPI, CMake, g++, pkg-config, libpng).
-# Pass --plot to also install python3-matplotlib and python3-h5py for the plotting scripts.
+# Install the Debian packages spmhd builds against: petsc-dev 3.18 (with hypre and HDF5),
+# libsundials-dev 6.4 (with NVECTOR_PETSC), libhdf5-openmpi-dev, OpenMPI, CMake, g++, pkg-config,
+# libpng-dev. With --plot also python3-matplotlib, python3-h5py for the plotting scripts.
+# Does nothing when everything is already installed.
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
 pkgs=(petsc-dev libsundials-dev libhdf5-openmpi-dev openmpi-bin libopenmpi-dev cmake g++ make pkg-config libpng-dev)
 if [ "${1:-}" = "--plot" ]; then pkgs+=(python3-matplotlib python3-h5py python3-numpy); fi
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && { echo "install-deps: all packages present"; exit 0; }
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${pkgs[@]}"
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
