@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "core/sim.hpp"
+#include "spmhd/spmhd.hpp"
 
 static const char help[] = "spmhd: smoothed particle (magneto)hydrodynamics on PETSc DMSwarm + TS.\n"
                            "Usage: mpiexec -n N spmhd -options_file options/CASE.opts [-option value ...]\n\n";
@@ -24,15 +24,24 @@ PetscErrorCode RunMain() {
   PetscFunctionBegin;
   PetscBool help = PETSC_FALSE;
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
-  spmhd::Sim sim(PETSC_COMM_WORLD);
-  PetscCall(sim.SetFromOptions());
-  if (help) PetscFunctionReturn(0);
-  PetscCall(sim.SetUp());
-  PetscCall(sim.Run());
-  PetscCall(TSViewFromOptions(sim.Ts(), nullptr, "-ts_view"));
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "spmhd: done, %" PetscInt_FMT " steps, %" PetscInt64_FMT " RHS evaluations, t = %g\n",
-                        sim.Step(), sim.RhsEvaluations(), (double)sim.Time()));
-  PetscFunctionReturn(0);
+  Spmhd s;
+  PetscCall(SpmhdCreate(PETSC_COMM_WORLD, &s));
+  PetscErrorCode ierr = SpmhdSetFromOptions(s);
+  if (!ierr && !help) ierr = SpmhdSetUp(s);
+  if (!ierr && !help) ierr = SpmhdRun(s);
+  if (!ierr && !help) {
+    TS ts;
+    PetscInt steps;
+    PetscInt64 nrhs;
+    PetscReal t;
+    PetscCall(SpmhdGetTS(s, &ts));
+    PetscCall(TSViewFromOptions(ts, nullptr, "-ts_view"));
+    PetscCall(SpmhdGetStepInfo(s, &steps, &nrhs, &t));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "spmhd: done, %" PetscInt_FMT " steps, %" PetscInt64_FMT " RHS evaluations, t = %g\n", steps,
+                          nrhs, (double)t));
+  }
+  PetscCall(SpmhdDestroy(&s));
+  PetscFunctionReturn(ierr);
 }
 }  // namespace
 

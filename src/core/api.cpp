@@ -1,0 +1,64 @@
+// The public API (include/spmhd/spmhd.hpp) over spmhd::Sim.
+#include "spmhd/spmhd.hpp"
+
+#include <new>
+
+#include "core/sim.hpp"
+
+struct _p_Spmhd {
+  explicit _p_Spmhd(MPI_Comm c) : sim(c) {}
+  spmhd::Sim sim;
+  SpmhdExternalRates ext = nullptr;
+  void *ext_ctx = nullptr;
+};
+
+namespace {
+PetscErrorCode ExtAdapter(void *ctx, PetscInt n, const spmhd::StateLayout &lay, const PetscReal *state,
+                          const PetscReal *mass, PetscReal *rates) {
+  auto *s = (_p_Spmhd *)ctx;
+  return s->ext(s->ext_ctx, n, lay.nvar, lay.ix, lay.iv, state, mass, rates);
+}
+}  // namespace
+
+PetscErrorCode SpmhdCreate(MPI_Comm comm, Spmhd *s) {
+  PetscFunctionBegin;
+  *s = new (std::nothrow) _p_Spmhd(comm);
+  PetscCheck(*s, comm, PETSC_ERR_MEM, "cannot allocate the spmhd module");
+  PetscFunctionReturn(0);
+}
+PetscErrorCode SpmhdSetFromOptions(Spmhd s) { return s->sim.SetFromOptions(); }
+PetscErrorCode SpmhdSetUp(Spmhd s) { return s->sim.SetUp(); }
+PetscErrorCode SpmhdRun(Spmhd s) { return s->sim.Run(); }
+PetscErrorCode SpmhdGetSwarm(Spmhd s, DM *swarm) {
+  *swarm = s->sim.Store().swarm;
+  return 0;
+}
+PetscErrorCode SpmhdGetTS(Spmhd s, TS *ts) {
+  *ts = s->sim.Ts();
+  return 0;
+}
+PetscErrorCode SpmhdCreateStateVec(Spmhd s, Vec *U) { return s->sim.CreateStateVec(U); }
+PetscErrorCode SpmhdDestroyStateVec(Spmhd s, Vec *U) { return s->sim.DestroyStateVec(U); }
+PetscErrorCode SpmhdComputeRHS(Spmhd s, Vec U, Vec F) {
+  PetscFunctionBegin;
+  PetscCall(s->sim.BuildHalo());
+  PetscCall(s->sim.ComputeRHS(U, F));
+  PetscFunctionReturn(0);
+}
+PetscErrorCode SpmhdSetExternalRates(Spmhd s, SpmhdExternalRates f, void *ctx) {
+  s->ext = f;
+  s->ext_ctx = ctx;
+  s->sim.SetExternalForce(f ? ExtAdapter : nullptr, s);
+  return 0;
+}
+PetscErrorCode SpmhdGetStepInfo(Spmhd s, PetscInt *steps, PetscInt64 *rhs, PetscReal *time) {
+  if (steps) *steps = s->sim.Step();
+  if (rhs) *rhs = s->sim.RhsEvaluations();
+  if (time) *time = s->sim.Time();
+  return 0;
+}
+PetscErrorCode SpmhdDestroy(Spmhd *s) {
+  delete *s;
+  *s = nullptr;
+  return 0;
+}
