@@ -210,7 +210,7 @@ PetscErrorCode Sim::SetUp() {
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &hmax, 1, MPIU_REAL, MPI_MAX, comm_));
   grid_lo_ = ic.grid_lo;
   grid_hi_ = ic.grid_hi;
-  cell_min_ = kernels::Radius(par_.kernel) * hmax;
+  cell_min_ = kernels::Radius(par_.kernel) * (1 + par_.skin) * hmax;  // DMDA cell >= neighbour-search reach
   PetscCall(store_.Create(comm_, dom_, grid_lo_, grid_hi_, cell_min_, lay_.nvar));
   PetscCall(InsertInitialConditions(ic));
   PetscCall(Migrate());

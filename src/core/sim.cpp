@@ -129,7 +129,8 @@ PetscErrorCode Sim::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
       hbuf_.resize(lp_.nloc);
       for (PetscInt p = 0; p < lp_.nloc; ++p) hbuf_[p] = lp_.Q(p, qH);
-      PetscCall(nl_.Build((int)par_.dim, nown, lp_.nloc, lp_.S.data(), nvar, hbuf_.data(), R * (1 + par_.skin)));
+      const PetscReal dacell[3] = {store_.CellSize(0), store_.CellSize(1), store_.CellSize(2)};
+      PetscCall(nl_.Build((int)par_.dim, nown, lp_.nloc, lp_.S.data(), nvar, hbuf_.data(), R * (1 + par_.skin), grid_lo_.data(), dacell));
       PetscCall(PetscLogEventEnd(ev.neighbours, 0, 0, 0, 0));
       PetscCall(PetscLogEventBegin(ev.density, 0, 0, 0, 0));
       PetscCall(DensityPass(par_, nl_, par_.skin, lp_, &dres));

@@ -6,7 +6,8 @@
 namespace spmhd {
 
 PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride,
-                                    const PetscReal *h, PetscReal radius) {
+                                    const PetscReal *h, PetscReal radius, const PetscReal origin[3],
+                                    const PetscReal dacell[3]) {
   PetscFunctionBegin;
   hbuild_.assign(h, h + nloc);
   PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hmax = 0;
@@ -21,20 +22,27 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     }
     hmax = std::max(hmax, h[p]);
   }
-  // Cells of side >= radius * hmax: every listed pair lies in adjacent cells.
-  const PetscReal cell = std::max(radius * hmax, PETSC_SMALL);
+  // Bins: k DMDA cells per axis, k a multiple of 1/4 with k * cell >= radius * hmax, aligned with
+  // the DMDA grid (quarter-cell lattice), so every listed pair lies in adjacent bins.
+  const PetscReal reachlen = std::max(radius * hmax, PETSC_SMALL);
+  PetscReal bin[3] = {1, 1, 1}, blo[3] = {0, 0, 0};
   PetscInt nc[3] = {1, 1, 1};
-  for (int d = 0; d < dim; ++d) nc[d] = std::max<PetscInt>(1, std::min<PetscInt>((PetscInt)((hi[d] - lo[d]) / cell) + 1, 1 << 20));
-  // Avoid a cell grid much larger than the particle count (very thin, widely spread halos).
-  while ((double)nc[0] * nc[1] * nc[2] > 8.0 * (double)nloc + 64) {
-    for (int d = 0; d < dim; ++d) nc[d] = std::max<PetscInt>(1, (nc[d] + 1) / 2);
+  for (int d = 0; d < dim; ++d) bin[d] = 0.25 * dacell[d] * std::ceil(4.0 * reachlen / dacell[d] * (1 - 1e-12));
+  for (;;) {
+    for (int d = 0; d < dim; ++d) {
+      blo[d] = origin[d] + std::floor((lo[d] - origin[d]) / bin[d]) * bin[d];
+      nc[d] = std::max<PetscInt>(1, (PetscInt)((hi[d] - blo[d]) / bin[d]) + 1);
+    }
+    // Keep the bin grid comparable to the particle count (very thin, widely spread halos).
+    if ((double)nc[0] * nc[1] * nc[2] <= 8.0 * (double)nloc + 64) break;
+    for (int d = 0; d < dim; ++d) bin[d] *= 2;
   }
   PetscReal inv[3] = {0, 0, 0};
-  for (int d = 0; d < dim; ++d) inv[d] = (PetscReal)nc[d] / std::max(hi[d] - lo[d], PETSC_SMALL) * (1 - 1e-12);
+  for (int d = 0; d < dim; ++d) inv[d] = 1.0 / bin[d];
   const PetscInt ncell = nc[0] * nc[1] * nc[2];
   auto cell_of = [&](const PetscReal *y, PetscInt c[3]) {
     for (int d = 0; d < 3; ++d) c[d] = 0;
-    for (int d = 0; d < dim; ++d) c[d] = std::min<PetscInt>(nc[d] - 1, std::max<PetscInt>(0, (PetscInt)((y[d] - lo[d]) * inv[d])));
+    for (int d = 0; d < dim; ++d) c[d] = std::min<PetscInt>(nc[d] - 1, std::max<PetscInt>(0, (PetscInt)((y[d] - blo[d]) * inv[d])));
   };
   // Counting sort of particles into cells.
   std::vector<PetscInt> pc(nloc);

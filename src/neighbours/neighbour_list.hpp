@@ -1,4 +1,5 @@
-// Cell binning of owned + ghost particles and the CSR neighbour list of each owned particle,
+// Binning of owned + ghost particles into the DMDA's cells (blocks of k^dim of them once the
+// support outgrows one DMDA cell) and the CSR neighbour list of each owned particle,
 // built once per RHS evaluation and shared by the density and force passes. A pair (i, j) is
 // listed when r_ij < R (1 + skin) max(h_i, h_j), so the list stays valid for gather (h_i) and
 // scatter (h_j) sums while no h grows by more than the skin factor.
@@ -13,8 +14,9 @@ class NeighbourList {
  public:
   // x: positions of nloc particles with stride `stride`; h: smoothing lengths (nloc);
   // radius: kernel support in units of h, times (1 + skin). Lists are built for i < nown.
+  // origin, cell: corner and cell sizes of the DMDA grid the bins are aligned with.
   PetscErrorCode Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h,
-                       PetscReal radius);
+                       PetscReal radius, const PetscReal origin[3], const PetscReal cell[3]);
   PetscInt Begin(PetscInt i) const { return start_[i]; }
   PetscInt End(PetscInt i) const { return start_[i + 1]; }
   const PetscInt *Data() const { return nbr_.data(); }
