@@ -145,8 +145,6 @@ PetscErrorCode Sim::SetFromOptions() {
   {
     TSAdapt adapt;
     PetscCall(TSGetAdapt(ts_, &adapt));
-    PetscBool isnone = PETSC_FALSE;
-    PetscCall(PetscObjectTypeCompare((PetscObject)adapt, TSADAPTNONE, &isnone));
     PetscBool user_adapt;
     PetscCall(PetscOptionsHasName(nullptr, nullptr, "-ts_adapt_type", &user_adapt));
     if (!user_adapt) PetscCall(TSAdaptSetType(adapt, TSADAPTNONE));

@@ -131,7 +131,6 @@ class Sim {
   ExternalForce ext_force_ = nullptr;
   void *ext_ctx_ = nullptr;
   PetscBool restarted_ = PETSC_FALSE;
-  std::vector<PetscReal> lf_rate_;  // leapfrog rate slot (owned)
 };
 
 }  // namespace spmhd

@@ -41,7 +41,7 @@ PetscErrorCode SetupSod(SetupContext *sc) {
   const PetscInt nyR = dim == 3 ? std::max<PetscInt>(1, (PetscInt)std::lround(Ly / dxR)) : 1;
   const PetscReal R = kernels::Radius(sc->par->kernel), hf = sc->par->hfact;
   // Boundary layers: two kernel supports deep, so every boundary particle a fluid particle sees has a full neighbourhood.
-  const PetscInt nbL = (PetscInt)std::ceil(2 * R * hf * (dim == 3 ? 1.0 : 1.0)) + 1, nbR = nbL;
+  const PetscInt nbL = (PetscInt)std::ceil(2 * R * hf) + 1, nbR = nbL;
   const PetscReal mL = rhoL * dxL * (dim == 3 ? dxL * dxL : 1.0);
   const PetscReal mR = rhoR * dxR * (dim == 3 ? (Ly / nyR) * (Ly / nyR) : 1.0);
   struct Block { PetscReal x0; PetscInt nx; PetscReal dx; PetscInt ny; PetscReal rho, P, m; PetscInt flag; };

@@ -48,7 +48,6 @@ PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscRea
   const PetscReal hf = par.hfact;
   const std::vector<PetscReal> &hb = nl.BuildH();
   DensityResult r;
-  const PetscInt nvar = lp.nvar;
   for (PetscInt i = 0; i < lp.nown; ++i) {
     const PetscReal mi = lp.Q(i, qM);
     const PetscReal hreach = hb[i] * (1.0 + skin);
@@ -130,7 +129,6 @@ PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscRea
     const PetscReal norm = 1.0 / (lp.Q(i, qOmega) * rho);
     lp.Q(i, qDivv) = -divv * norm;
     lp.curlv[i] = std::sqrt(curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]) * norm;
-    (void)nvar;
   }
   *res = r;
   PetscFunctionReturn(0);

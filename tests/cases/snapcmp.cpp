@@ -10,8 +10,6 @@
 
 #include "io/snapshot.hpp"
 
-static std::string Key(const std::string &f) { return f; }
-
 int main(int argc, char **argv) {
   PetscCall(PetscInitialize(&argc, &argv, nullptr, nullptr));
   int fail = 0;
@@ -28,7 +26,7 @@ int main(int argc, char **argv) {
       fail = 1;
     }
     while (!fail && std::getline(ss, f, ',')) {
-      const std::string k = Key(f);
+      const std::string &k = f;
       if (!a.fields.count(k) || !b.fields.count(k)) {
         std::printf("field %s missing\n", k.c_str());
         fail = 1;
