@@ -16,7 +16,7 @@ template <class K>
 inline DensitySums<K> Sums(const LocalParticles &lp, const NeighbourList &nl, PetscInt i, PetscReal h, int dim,
                            PetscReal sigma) {
   const PetscReal *xi = lp.X(i);
-  const PetscReal hinv = 1.0 / h, hd = std::pow(hinv, dim);
+  const PetscReal hinv = 1.0 / h, hd = IntPow(hinv, dim);
   const PetscReal r2max = K::radius * K::radius * h * h;
   PetscReal rho = 0, dwdh = 0;
   const PetscInt *nb = nl.Data();
@@ -52,7 +52,7 @@ PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscRea
     const PetscReal mi = lp.Q(i, qM);
     const PetscReal hreach = hb[i] * (1.0 + skin);
     PetscReal h = lp.Q(i, qH);
-    auto rho_h = [&](PetscReal hh) { return mi * std::pow(hf / hh, dim); };
+    auto rho_h = [&](PetscReal hh) { return mi * IntPow(hf / hh, dim); };
     bool ok = false, outgrown = false;
     PetscInt it = 0;
     DensitySums<K> s{};
@@ -108,7 +108,7 @@ PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscRea
     lp.Q(i, qOmega) = 1.0 + h / (dim * rho) * s.dwdh;
     // div v_i = -(1/(Omega_i rho_i)) sum_j m_j v_ij . grad_i W_ij(h_i); curl v likewise with x.
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
-    const PetscReal hinv = 1.0 / h, fac = sigma * std::pow(hinv, dim + 1), r2max = K::radius * K::radius * h * h;
+    const PetscReal hinv = 1.0 / h, fac = sigma * IntPow(hinv, dim + 1), r2max = K::radius * K::radius * h * h;
     PetscReal divv = 0, curl[3] = {0, 0, 0};
     const PetscInt *nb = nl.Data();
     for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {

@@ -24,7 +24,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
     const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP), ci = lp.Q(i, qCs);
     const PetscReal alphai = lp.Q(i, qAlpha), ui = adiabatic ? xi[iu] : 0;
-    const PetscReal hinvi = 1.0 / hi, faci = sigma * std::pow(hinvi, dim + 1);
+    const PetscReal hinvi = 1.0 / hi, faci = sigma * IntPow(hinvi, dim + 1);
     const PetscReal rhoOi = 1.0 / (lp.Q(i, qOmega) * rhoi);
     PetscReal a[3] = {0, 0, 0}, du = 0, vsigmax = ci;
     for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
@@ -40,7 +40,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       const PetscReal hinvj = 1.0 / hj;
       // F = dW/dr (<= 0) at h_i and at h_j
       const PetscReal Fwi = in_i ? faci * K::df(rr * hinvi) : 0.0;
-      const PetscReal Fwj = in_j ? sigma * std::pow(hinvj, dim + 1) * K::df(rr * hinvj) : 0.0;
+      const PetscReal Fwj = in_j ? sigma * IntPow(hinvj, dim + 1) * K::df(rr * hinvj) : 0.0;
       const PetscReal mj = lp.Q(j, qM), rhoj = lp.Q(j, qRho), Pj = lp.Q(j, qP), cj = lp.Q(j, qCs);
       const PetscReal rhoOj = 1.0 / (lp.Q(j, qOmega) * rhoj);
       const PetscReal vdotr = ((vi[0] - vj[0]) * dx[0] + (vi[1] - vj[1]) * dx[1] + (vi[2] - vj[2]) * dx[2]) * rinv;

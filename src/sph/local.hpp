@@ -9,6 +9,13 @@
 
 namespace spmhd {
 
+// x^n for a small integer n >= 0 (kernel normalisations h^-dim, h^-(dim+1)) without std::pow.
+inline PetscReal IntPow(PetscReal x, int n) {
+  PetscReal r = 1;
+  for (int k = 0; k < n; ++k) r *= x;
+  return r;
+}
+
 struct LocalParticles {
   PetscInt nown = 0, nloc = 0, nvar = 0;
   std::vector<PetscReal> S;     // nloc * nvar packed state (ghost positions already shifted)
