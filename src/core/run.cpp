@@ -69,7 +69,7 @@ PetscErrorCode Sim::StepTS(PetscReal dt) {
   PetscBool lf;
   PetscCall(PetscObjectTypeCompare((PetscObject)ts_, TSLEAPFROG, &lf));
   if (lf) {
-    PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, "rate", &R));
+    PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, fields::kRate, &R));
     PetscCall(TSLeapfrogSetRate(ts_, R));
   }
   PetscCall(TSSetSolution(ts_, U));
@@ -86,7 +86,7 @@ PetscErrorCode Sim::StepTS(PetscReal dt) {
   PetscCall(TSGetTimeStep(ts_, &dt_used));
   if (lf) {
     PetscCall(TSLeapfrogSetRate(ts_, nullptr));
-    PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, "rate", &R));
+    PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, fields::kRate, &R));
   }
   PetscCall(DestroyStateVec(&U));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dt_stage_min_, 1, MPIU_REAL, MPI_MIN, comm_));
@@ -99,10 +99,11 @@ PetscErrorCode Sim::StepTS(PetscReal dt) {
 PetscErrorCode Sim::PostStep(PetscReal dt) {
   PetscFunctionBegin;
   if (par_.av_switch == AvSwitch::CD10) {
-    PetscReal *aux;
-    PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
-    ViscosityPostStep(par_, (PetscInt)divv_last_.size(), dt, divv_last_.data(), lp_.curlv.data(), cs_last_.data(), h_last_.data(), aux);
-    PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+    SwarmField<PetscReal> aux;
+    PetscCall(aux.Get(store_.swarm, fields::kAux));
+    ViscosityPostStep(par_, (PetscInt)divv_last_.size(), dt, divv_last_.data(), lp_.curlv.data(), cs_last_.data(), h_last_.data(),
+                      aux.data());
+    PetscCall(aux.Restore());
   }
   PetscFunctionReturn(0);
 }
@@ -174,25 +175,22 @@ PetscErrorCode Sim::WriteSnapshot(const std::string &path) {
     uu[p] = lay_.iu >= 0 ? u[p * nv + lay_.iu] : 0;
     P[p] = lp_.Q(p, qP);
   }
-  PetscReal *aux, *rate;
-  PetscInt64 *gid;
-  PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
-  PetscCall(DMSwarmGetField(store_.swarm, "rate", nullptr, nullptr, (void **)&rate));
-  PetscCall(DMSwarmGetField(store_.swarm, "gid", nullptr, nullptr, (void **)&gid));
+  SwarmField<PetscReal> aux, rate;
+  SwarmField<PetscInt64> gid;
+  SwarmField<PetscInt> flag;
+  PetscCall(aux.Get(store_.swarm, fields::kAux));
+  PetscCall(rate.Get(store_.swarm, fields::kRate));
+  PetscCall(gid.Get(store_.swarm, fields::kGid));
+  PetscCall(flag.Get(store_.swarm, fields::kFlag));
   std::vector<io::FieldView> fields = {{"x", 3, x.data()}, {"v", 3, v.data()},   {"m", 1, m.data()},
                                        {"h", 1, h.data()}, {"rho", 1, rho.data()}, {"u", 1, uu.data()},
                                        {"P", 1, P.data()}};
   std::vector<io::FieldView> all = fields;
   all.push_back({"state", (int)nv, u, "restart"});
-  all.push_back({"aux", (int)kNaux, aux, "restart"});
-  all.push_back({"rate", (int)nv, rate, "restart"});
+  all.push_back({"aux", (int)kNaux, aux.data(), "restart"});
+  all.push_back({"rate", (int)nv, rate.data(), "restart"});
   std::vector<PetscReal> flagr(n);
-  {
-    PetscInt *flag;
-    PetscCall(DMSwarmGetField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
-    for (PetscInt p = 0; p < n; ++p) flagr[p] = flag[p];
-    PetscCall(DMSwarmRestoreField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
-  }
+  for (PetscInt p = 0; p < n; ++p) flagr[p] = flag[p];
   all.push_back({"flag", 1, flagr.data(), "restart"});
   io::SnapshotMeta meta;
   meta.time = time_;
@@ -214,13 +212,14 @@ PetscErrorCode Sim::WriteSnapshot(const std::string &path) {
     meta.extra_real["grid_hi_" + ax] = grid_hi_[d];
   }
   meta.extra_real["cell_min"] = cell_min_;
-  PetscCall(io::WriteSnapshot(comm_, path, meta, n, gid, all));
+  PetscCall(io::WriteSnapshot(comm_, path, meta, n, gid.data(), all));
   const std::string base = path.substr(path.find_last_of('/') + 1);
   const std::string xmf = path.substr(0, path.size() - 3) + ".xmf";
   PetscCall(io::WriteXdmf(comm_, xmf, base, store_.GlobalCount(), time_, fields));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "gid", nullptr, nullptr, (void **)&gid));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "rate", nullptr, nullptr, (void **)&rate));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscCall(flag.Restore());
+  PetscCall(gid.Restore());
+  PetscCall(rate.Restore());
+  PetscCall(aux.Restore());
   PetscCall(VecRestoreArrayRead(U, &u));
   PetscCall(DestroyStateVec(&U));
   PetscCall(PetscLogEventEnd(ev.output, 0, 0, 0, 0));
@@ -268,12 +267,12 @@ PetscErrorCode Sim::ReadRestart() {
   std::vector<PetscInt> fl(sd.nlocal);
   for (PetscInt p = 0; p < sd.nlocal; ++p) fl[p] = (PetscInt)(*flag)[p];
   PetscCall(store_.Add(sd.nlocal, state->data(), sd.ids.data(), m->data(), fl.data(), aux->data()));
-  PetscReal *rt;
   PetscInt n;
   PetscCall(store_.LocalSize(&n));
-  PetscCall(DMSwarmGetField(store_.swarm, "rate", nullptr, nullptr, (void **)&rt));
-  std::copy(rate->begin(), rate->end(), rt + (n - sd.nlocal) * lay_.nvar);
-  PetscCall(DMSwarmRestoreField(store_.swarm, "rate", nullptr, nullptr, (void **)&rt));
+  SwarmField<PetscReal> rt;
+  PetscCall(rt.Get(store_.swarm, fields::kRate));
+  std::copy(rate->begin(), rate->end(), rt.data() + (n - sd.nlocal) * lay_.nvar);
+  PetscCall(rt.Restore());
   PetscCall(Migrate());
   time_ = sd.meta.time;
   step_ = sd.meta.step;
@@ -296,10 +295,10 @@ PetscErrorCode Sim::Run() {
     dt_next_ = 0;
     PetscCall(BuildHalo());
     PetscCall(CreateStateVec(&U));
-    PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, "rate", &Rv));
+    PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, fields::kRate, &Rv));
     dt_stage_min_ = PETSC_MAX_REAL;
     PetscCall(ComputeRHS(U, Rv));
-    PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, "rate", &Rv));
+    PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, fields::kRate, &Rv));
     PetscCall(DestroyStateVec(&U));
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dt_stage_min_, 1, MPIU_REAL, MPI_MIN, comm_));
     dt_next_ = dt_stage_min_;

@@ -19,13 +19,13 @@ Sim::~Sim() {
 
 PetscErrorCode Sim::CreateStateVec(Vec *U) {
   PetscFunctionBegin;
-  PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, "state", U));
+  PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, fields::kState, U));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode Sim::DestroyStateVec(Vec *U) {
   PetscFunctionBegin;
-  PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, "state", U));
+  PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, fields::kState, U));
   PetscFunctionReturn(0);
 }
 
@@ -33,12 +33,12 @@ PetscErrorCode Sim::DestroyStateVec(Vec *U) {
 // distance two particles can close during the coming step.
 PetscErrorCode Sim::BuildHalo() {
   PetscFunctionBegin;
-  PetscReal *s, *aux;
-  PetscCall(DMSwarmGetField(store_.swarm, "state", nullptr, nullptr, (void **)&s));
-  PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
-  PetscCall(BuildHaloFrom(s, aux));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "state", nullptr, nullptr, (void **)&s));
+  SwarmField<PetscReal> s, aux;
+  PetscCall(s.Get(store_.swarm, fields::kState));
+  PetscCall(aux.Get(store_.swarm, fields::kAux));
+  PetscCall(BuildHaloFrom(s.data(), aux.data()));
+  PetscCall(aux.Restore());
+  PetscCall(s.Restore());
   PetscFunctionReturn(0);
 }
 
@@ -91,11 +91,13 @@ PetscErrorCode Sim::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   const PetscInt nvar = lay_.nvar;
   PetscInt nown;
   PetscCall(store_.LocalSize(&nown));
-  PetscReal *aux, *mass;
-  PetscInt *flag;
-  PetscCall(DMSwarmGetField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
-  PetscCall(DMSwarmGetField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
-  PetscCall(DMSwarmGetField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
+  SwarmField<PetscReal> auxf, massf;
+  SwarmField<PetscInt> flagf;
+  PetscCall(auxf.Get(store_.swarm, fields::kAux));
+  PetscCall(massf.Get(store_.swarm, fields::kMass));
+  PetscCall(flagf.Get(store_.swarm, fields::kFlag));
+  PetscReal *aux = auxf.data(), *mass = massf.data();
+  const PetscInt *flag = flagf.data();
   const PetscReal R = kernels::Radius(par_.kernel);
   DensityResult dres;
   for (int attempt = 0;; ++attempt) {
@@ -176,9 +178,9 @@ PetscErrorCode Sim::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
     dt_stage_min_ = std::min(dt_stage_min_, std::min(fres.dt_courant, fres.dt_force));
   }
-  PetscCall(DMSwarmRestoreField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "aux", nullptr, nullptr, (void **)&aux));
+  PetscCall(flagf.Restore());
+  PetscCall(massf.Restore());
+  PetscCall(auxf.Restore());
   PetscFunctionReturn(0);
 }
 
@@ -209,14 +211,12 @@ PetscErrorCode Sim::Density(Vec U) {
 PetscErrorCode Sim::ComputeDiagnostics(Vec U, Diagnostics *dg) const {
   PetscFunctionBegin;
   const PetscScalar *u;
-  PetscReal *mass;
   PetscInt n;
-  PetscInt *flag;
   PetscCall(VecGetLocalSize(U, &n));
   n /= lay_.nvar;
+  SwarmField<PetscReal> mass;
+  PetscCall(mass.Get(store_.swarm, fields::kMass));
   PetscCall(VecGetArrayRead(U, &u));
-  PetscCall(DMSwarmGetField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
-  PetscCall(DMSwarmGetField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
   PetscReal loc[5] = {0, 0, 0, 0, 0};
   for (PetscInt p = 0; p < n; ++p) {
     const PetscScalar *s = u + p * lay_.nvar;
@@ -226,9 +226,8 @@ PetscErrorCode Sim::ComputeDiagnostics(Vec U, Diagnostics *dg) const {
     if (lay_.iu >= 0) loc[1] += m * s[lay_.iu];
     for (int d = 0; d < 3; ++d) loc[2 + d] += m * v[d];
   }
-  PetscCall(DMSwarmRestoreField(store_.swarm, "flag", nullptr, nullptr, (void **)&flag));
-  PetscCall(DMSwarmRestoreField(store_.swarm, "mass", nullptr, nullptr, (void **)&mass));
   PetscCall(VecRestoreArrayRead(U, &u));
+  PetscCall(mass.Restore());
   PetscReal glob[5];
   PetscCallMPI(MPI_Allreduce(loc, glob, 5, MPIU_REAL, MPI_SUM, comm_));
   dg->ekin = glob[0];

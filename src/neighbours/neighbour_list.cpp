@@ -45,7 +45,8 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     for (int d = 0; d < dim; ++d) c[d] = std::min<PetscInt>(nc[d] - 1, std::max<PetscInt>(0, (PetscInt)((y[d] - blo[d]) * inv[d])));
   };
   // Counting sort of particles into cells.
-  std::vector<PetscInt> pc(nloc);
+  std::vector<PetscInt> &pc = bin_of_;
+  pc.resize(nloc);
   cell_start_.assign(ncell + 1, 0);
   for (PetscInt p = 0; p < nloc; ++p) {
     PetscInt c[3];
@@ -55,10 +56,8 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   }
   for (PetscInt c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_items_.resize(nloc);
-  {
-    std::vector<PetscInt> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill[pc[p]]++] = p;
-  }
+  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
   // Search radius per pair: radius * max(h_i, h_j); cells are large enough for hmax.
   const PetscInt reach[3] = {1, dim > 1 ? 1 : 0, dim > 2 ? 1 : 0};
   start_.assign(nown + 1, 0);

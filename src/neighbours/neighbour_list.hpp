@@ -25,7 +25,7 @@ class NeighbourList {
   const std::vector<PetscReal> &BuildH() const { return hbuild_; }
 
  private:
-  std::vector<PetscInt> start_, nbr_, cell_start_, cell_items_;
+  std::vector<PetscInt> start_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
   std::vector<PetscReal> hbuild_;
 };
 

@@ -6,15 +6,7 @@
 
 namespace spmhd {
 
-namespace {
-// Names and element sizes of the swarm fields that every particle carries.
-constexpr const char *kFieldState = "state";
-constexpr const char *kFieldGid = "gid";
-constexpr const char *kFieldMass = "mass";
-constexpr const char *kFieldFlag = "flag";
-constexpr const char *kFieldAux = "aux";
-constexpr const char *kFieldRate = "rate";
-}  // namespace
+using namespace fields;
 
 ParticleStore::~ParticleStore() { (void)Destroy(); }
 
@@ -85,12 +77,12 @@ PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std
   PetscCall(DMSwarmSetType(swarm, DMSWARM_BASIC));
   PetscCall(DMSwarmSetCellDM(swarm, da));
   PetscCall(DMSwarmInitializeFieldRegister(swarm));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldState, nvar, PETSC_REAL));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldGid, 1, PETSC_INT64));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldMass, 1, PETSC_REAL));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldFlag, 1, PETSC_INT));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldAux, kNaux, PETSC_REAL));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFieldRate, nvar, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kState, nvar, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kGid, 1, PETSC_INT64));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kMass, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFlag, 1, PETSC_INT));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kAux, kNaux, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kRate, nvar, PETSC_REAL));
   PetscCall(DMSwarmFinalizeFieldRegister(swarm));
   PetscCall(DMSwarmSetLocalSizes(swarm, 0, 1024));
   PetscFunctionReturn(0);
@@ -108,28 +100,27 @@ PetscErrorCode ParticleStore::Add(PetscInt n, const PetscReal *state, const Pets
   PetscInt n0;
   PetscCall(DMSwarmGetLocalSize(swarm, &n0));
   PetscCall(DMSwarmAddNPoints(swarm, n));
-  PetscReal *s, *ms, *ax;
-  PetscInt64 *g;
-  PetscInt *f;
-  PetscCall(DMSwarmGetField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
-  PetscCall(DMSwarmGetField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
-  PetscCall(DMSwarmGetField(swarm, kFieldMass, nullptr, nullptr, (void **)&ms));
-  PetscCall(DMSwarmGetField(swarm, kFieldFlag, nullptr, nullptr, (void **)&f));
-  PetscCall(DMSwarmGetField(swarm, kFieldAux, nullptr, nullptr, (void **)&ax));
-  std::copy(state, state + n * nvar, s + n0 * nvar);
-  std::copy(gid, gid + n, g + n0);
-  std::copy(m, m + n, ms + n0);
-  std::copy(flag, flag + n, f + n0);
-  std::copy(aux, aux + n * kNaux, ax + n0 * kNaux);
-  PetscReal *rt;
-  PetscCall(DMSwarmGetField(swarm, kFieldRate, nullptr, nullptr, (void **)&rt));
-  std::fill(rt + n0 * nvar, rt + (n0 + n) * nvar, 0.0);
-  PetscCall(DMSwarmRestoreField(swarm, kFieldRate, nullptr, nullptr, (void **)&rt));
-  PetscCall(DMSwarmRestoreField(swarm, kFieldAux, nullptr, nullptr, (void **)&ax));
-  PetscCall(DMSwarmRestoreField(swarm, kFieldFlag, nullptr, nullptr, (void **)&f));
-  PetscCall(DMSwarmRestoreField(swarm, kFieldMass, nullptr, nullptr, (void **)&ms));
-  PetscCall(DMSwarmRestoreField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
-  PetscCall(DMSwarmRestoreField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
+  SwarmField<PetscReal> s, ms, ax, rt;
+  SwarmField<PetscInt64> g;
+  SwarmField<PetscInt> f;
+  PetscCall(s.Get(swarm, kState));
+  PetscCall(g.Get(swarm, kGid));
+  PetscCall(ms.Get(swarm, kMass));
+  PetscCall(f.Get(swarm, kFlag));
+  PetscCall(ax.Get(swarm, kAux));
+  PetscCall(rt.Get(swarm, kRate));
+  std::copy(state, state + n * nvar, s.data() + n0 * nvar);
+  std::copy(gid, gid + n, g.data() + n0);
+  std::copy(m, m + n, ms.data() + n0);
+  std::copy(flag, flag + n, f.data() + n0);
+  std::copy(aux, aux + n * kNaux, ax.data() + n0 * kNaux);
+  std::fill(rt.data() + n0 * nvar, rt.data() + (n0 + n) * nvar, 0.0);
+  PetscCall(rt.Restore());
+  PetscCall(ax.Restore());
+  PetscCall(f.Restore());
+  PetscCall(ms.Restore());
+  PetscCall(g.Restore());
+  PetscCall(s.Restore());
   PetscFunctionReturn(0);
 }
 
@@ -163,13 +154,13 @@ void ParticleStore::RankBox(PetscMPIInt r, PetscReal lo[3], PetscReal hi[3]) con
 PetscErrorCode ParticleStore::WrapAndAssign() {
   PetscFunctionBegin;
   PetscInt n;
-  PetscReal *s;
-  PetscInt *rk;
+  SwarmField<PetscReal> s;
+  SwarmField<PetscInt> rk;
   PetscCall(DMSwarmGetLocalSize(swarm, &n));
-  PetscCall(DMSwarmGetField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
-  PetscCall(DMSwarmGetField(swarm, DMSwarmField_rank, nullptr, nullptr, (void **)&rk));
+  PetscCall(s.Get(swarm, kState));
+  PetscCall(rk.Get(swarm, DMSwarmField_rank));
   for (PetscInt p = 0; p < n; ++p) {
-    PetscReal *x = s + p * nvar;
+    PetscReal *x = s.data() + p * nvar;
     for (int d = 0; d < dom_.dim; ++d) {
       if (!dom_.periodic[d]) continue;
       const PetscReal L = dom_.L(d);
@@ -180,8 +171,8 @@ PetscErrorCode ParticleStore::WrapAndAssign() {
     }
     rk[p] = OwnerRank(x);
   }
-  PetscCall(DMSwarmRestoreField(swarm, DMSwarmField_rank, nullptr, nullptr, (void **)&rk));
-  PetscCall(DMSwarmRestoreField(swarm, kFieldState, nullptr, nullptr, (void **)&s));
+  PetscCall(rk.Restore());
+  PetscCall(s.Restore());
   PetscFunctionReturn(0);
 }
 
@@ -190,15 +181,16 @@ PetscErrorCode ParticleStore::SortById() {
   PetscFunctionBegin;
   PetscInt n;
   PetscCall(DMSwarmGetLocalSize(swarm, &n));
-  PetscInt64 *g;
-  PetscCall(DMSwarmGetField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
+  SwarmField<PetscInt64> gf;
+  PetscCall(gf.Get(swarm, kGid));
+  const PetscInt64 *g = gf.data();
   std::vector<PetscInt> perm(n);
   std::iota(perm.begin(), perm.end(), 0);
   bool sorted = std::is_sorted(g, g + n);
   if (!sorted) std::sort(perm.begin(), perm.end(), [g](PetscInt a, PetscInt b) { return g[a] < g[b]; });
-  PetscCall(DMSwarmRestoreField(swarm, kFieldGid, nullptr, nullptr, (void **)&g));
+  PetscCall(gf.Restore());
   if (sorted) PetscFunctionReturn(0);
-  const char *names[] = {kFieldState, kFieldGid, kFieldMass, kFieldFlag, kFieldAux, kFieldRate};
+  const char *names[] = {kState, kGid, kMass, kFlag, kAux, kRate};
   std::vector<char> tmp;
   for (const char *name : names) {
     PetscInt bs;

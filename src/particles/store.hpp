@@ -14,6 +14,48 @@
 
 namespace spmhd {
 
+// Names of the swarm fields every particle carries.
+namespace fields {
+inline constexpr const char *kState = "state";  // packed integrated state (nvar reals)
+inline constexpr const char *kGid = "gid";      // global particle id (int64)
+inline constexpr const char *kMass = "mass";
+inline constexpr const char *kFlag = "flag";    // 1: fixed boundary particle
+inline constexpr const char *kAux = "aux";      // persistent non-integrated values (enum Aux)
+inline constexpr const char *kRate = "rate";    // d(state)/dt of the last step (leapfrog)
+}  // namespace fields
+
+// Scoped access to one swarm field: Get, use, Restore; the destructor restores on error paths.
+template <class T>
+class SwarmField {
+ public:
+  SwarmField() = default;
+  SwarmField(const SwarmField &) = delete;
+  SwarmField &operator=(const SwarmField &) = delete;
+  ~SwarmField() {
+    if (data_) (void)DMSwarmRestoreField(dm_, name_, nullptr, nullptr, (void **)&data_);
+  }
+  PetscErrorCode Get(DM dm, const char *name) {
+    PetscFunctionBegin;
+    dm_ = dm;
+    name_ = name;
+    PetscCall(DMSwarmGetField(dm, name, nullptr, nullptr, (void **)&data_));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode Restore() {
+    PetscFunctionBegin;
+    if (data_) PetscCall(DMSwarmRestoreField(dm_, name_, nullptr, nullptr, (void **)&data_));
+    data_ = nullptr;
+    PetscFunctionReturn(0);
+  }
+  T *data() const { return data_; }
+  T &operator[](PetscInt i) const { return data_[i]; }
+
+ private:
+  DM dm_ = nullptr;
+  const char *name_ = nullptr;
+  T *data_ = nullptr;
+};
+
 class ParticleStore {
  public:
   ParticleStore() = default;
