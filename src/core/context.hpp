@@ -15,6 +15,24 @@ namespace spmhd {
 
 enum class Eos { Adiabatic, Isothermal };
 enum class AvSwitch { None, MM97, CD10 };
+enum class Induction { B, BOverRho };              // -mhd_induction: integrate B or B/rho
+enum class Cleaning { None, Dedner, Constrained };  // -mhd_cleaning
+enum class ArSwitch { None, Const, TP13 };          // -mhd_ar (artificial resistivity)
+
+// Ideal SPMHD parameters (-mhd_* options; src/mhd/).
+struct MhdParams {
+  PetscBool on = PETSC_FALSE;
+  PetscReal mu0 = 1.0;
+  Induction induction = Induction::B;
+  PetscBool divb_subtract = PETSC_FALSE;  // Borve et al. 2001 source-term subtraction
+  PetscReal subtract_beta = 10.0;         // off above this plasma beta, full below beta/5 (0: always full)
+  Cleaning cleaning = Cleaning::None;
+  PetscReal ch_factor = 1.0;              // c_h = ch_factor * max fast speed
+  PetscReal sigma = -1;                   // psi decay: tau = h/(sigma c_h); default per dim
+  PetscInt smooth_every = 0;              // kernel-average B every N steps (0: never)
+  ArSwitch ar = ArSwitch::None;
+  PetscReal ar_alpha = 1.0;               // alpha_B (const) or its cap (tp13)
+};
 
 // Run parameters of the SPH core; each is a -sph_/-av_/-ac_/-eos_ option (see SetFromOptions).
 struct Params {
@@ -34,6 +52,7 @@ struct Params {
   PetscReal av_beta = 2.0;      // v_sig = c_i + c_j - beta w_ij style quadratic term
   PetscReal av_tau = 0.1;       // decay: tau = h / (av_tau * c)   (Morris & Monaghan 1997)
   PetscReal ac_alpha = 1.0;     // artificial conductivity (Price 2008)
+  MhdParams mhd;
 };
 
 // Which slots of the packed per-particle state hold what; the integrated variables are the
@@ -43,6 +62,8 @@ struct StateLayout {
   PetscInt ix = 0, iv = 3;  // position and velocity, 3 components each
   PetscInt iu = -1;         // specific internal energy (adiabatic EOS)
   PetscInt ialpha = -1;     // viscosity parameter when it is integrated (mm97)
+  PetscInt iB = -1;         // magnetic field B (or B/rho with -mhd_induction b_over_rho), 3 components
+  PetscInt ipsi = -1;       // cleaning field: psi (dedner) or psi/c_h (constrained)
   std::vector<std::pair<std::string, PetscInt>> names;  // slot names for output
   PetscInt Add(const std::string &name, PetscInt ncomp) {
     PetscInt off = nvar;
@@ -63,7 +84,8 @@ struct Domain {
 
 // Per-particle quantities that the density pass produces and the force pass reads on owned
 // and ghost particles (one halo broadcast of kNq reals after the density pass).
-enum Q : int { qM = 0, qH, qRho, qOmega, qP, qCs, qAlpha, qFlag, qDivv, kNq };
+// qVsig: fast magnetosonic speed sqrt(c^2 + B^2/(mu0 rho)) (= c without MHD); qAlphaB: artificial resistivity.
+enum Q : int { qM = 0, qH, qRho, qOmega, qP, qCs, qAlpha, qFlag, qDivv, qVsig, qAlphaB, kNq };
 
 // Persistent non-integrated per-particle fields (migrate with the particle, go to restart).
 enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, kNaux };

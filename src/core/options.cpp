@@ -8,6 +8,7 @@
 #include "core/sim.hpp"
 #include "integrators/leapfrog.hpp"
 #include "setups/setups.hpp"
+#include "mhd/mhd.hpp"
 #include "sph/switches.hpp"
 
 namespace spmhd {
@@ -16,6 +17,9 @@ namespace {
 const char *const kEosNames[] = {"adiabatic", "isothermal"};
 const char *const kAvNames[] = {"none", "mm97", "cd10"};
 const char *const kIntegratorNames[] = {"ts"};
+const char *const kInductionNames[] = {"b", "b_over_rho"};
+const char *const kCleaningNames[] = {"none", "dedner", "constrained"};
+const char *const kArNames[] = {"none", "const", "tp13"};
 
 }  // namespace
 
@@ -84,6 +88,7 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCall(setup_fn(&sc));
   ctl_.t_final = defaults.t_final;
   par_.gamma = defaults.gamma;
+  par_.mhd.on = defaults.mhd;
 
   PetscOptionsBegin(comm_, nullptr, "spmhd SPH core", "SPH");
   PetscCall(PetscOptionsInt("-dim", "Spatial dimension", "", par_.dim, &par_.dim, nullptr));
@@ -113,6 +118,33 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCall(PetscOptionsReal("-ac_alpha", "Artificial conductivity alpha_u (Price 2008)", "", par_.ac_alpha, &par_.ac_alpha, nullptr));
   PetscOptionsEnd();
 
+  MhdParams &mp = par_.mhd;
+  PetscOptionsBegin(comm_, nullptr, "spmhd ideal MHD", "MHD");
+  PetscCall(PetscOptionsBool("-mhd", "Evolve a magnetic field (default: on for MHD setups)", "", mp.on, &mp.on, nullptr));
+  PetscCall(PetscOptionsReal("-mhd_mu0", "Vacuum permeability in code units", "", mp.mu0, &mp.mu0, nullptr));
+  PetscInt ind = (PetscInt)mp.induction;
+  PetscCall(PetscOptionsEList("-mhd_induction", "Integrated field: B or B/rho", "", kInductionNames, 2, kInductionNames[ind], &ind, nullptr));
+  mp.induction = (Induction)ind;
+  PetscCall(PetscOptionsBool("-mhd_divb_subtract", "Subtract B div B from the force (Borve et al. 2001)", "", mp.divb_subtract, &mp.divb_subtract, nullptr));
+  PetscCall(PetscOptionsReal("-mhd_divb_subtract_beta", "Subtraction off above this plasma beta, full below beta/5 (0: everywhere)", "",
+                             mp.subtract_beta, &mp.subtract_beta, nullptr));
+  PetscInt cl = (PetscInt)mp.cleaning;
+  PetscCall(PetscOptionsEList("-mhd_cleaning", "div B cleaning", "", kCleaningNames, 3, kCleaningNames[cl], &cl, nullptr));
+  mp.cleaning = (Cleaning)cl;
+  PetscCall(PetscOptionsReal("-mhd_clean_ch_factor", "Cleaning speed c_h / max fast speed", "", mp.ch_factor, &mp.ch_factor, nullptr));
+  PetscCall(PetscOptionsReal("-mhd_clean_sigma", "psi decay: tau = h/(sigma c_h) (default 0.3 in 1D/2D, 1 in 3D)", "", mp.sigma, &mp.sigma, nullptr));
+  PetscCall(PetscOptionsInt("-mhd_smooth_every", "Kernel-smooth B every N steps (0: never)", "", mp.smooth_every, &mp.smooth_every, nullptr));
+  PetscInt ar = (PetscInt)mp.ar;
+  PetscCall(PetscOptionsEList("-mhd_ar", "Artificial resistivity", "", kArNames, 3, kArNames[ar], &ar, nullptr));
+  mp.ar = (ArSwitch)ar;
+  PetscCall(PetscOptionsReal("-mhd_ar_alpha", "alpha_B (const) or its maximum (tp13)", "", mp.ar_alpha, &mp.ar_alpha, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(mp.mu0 > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_mu0 must be positive (got %g)", (double)mp.mu0);
+  PetscCheck(mp.subtract_beta >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_divb_subtract_beta must be >= 0 (got %g)", (double)mp.subtract_beta);
+  PetscCheck(mp.ch_factor > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_clean_ch_factor must be positive (got %g)", (double)mp.ch_factor);
+  PetscCheck(mp.smooth_every >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_smooth_every must be >= 0");
+  PetscCheck(mp.ar_alpha >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_ar_alpha must be >= 0 (got %g)", (double)mp.ar_alpha);
+
   PetscCheck(par_.dim >= 1 && par_.dim <= 3, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-dim must be 1, 2 or 3 (got %" PetscInt_FMT ")", par_.dim);
   PetscCheck(par_.hfact > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfact must be positive (got %g)", (double)par_.hfact);
   PetscCheck(par_.htol > 0 && par_.htol < 0.1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sph_htol must be in (0, 0.1) (got %g)", (double)par_.htol);
@@ -135,6 +167,7 @@ PetscErrorCode Sim::SetFromOptions() {
   lay_.names = {{"x", 0}, {"v", 3}};
   if (par_.eos == Eos::Adiabatic) lay_.iu = lay_.Add("u", 1);
   ViscosityRegisterSlots(par_, &lay_);
+  MhdRegisterSlots(par_, &lay_);
 
   // The TS reads its own options (-ts_type, ...). Default: RK4 with no adaptivity (dt from CFL).
   PetscCall(TSCreate(comm_, &ts_));
@@ -172,6 +205,12 @@ PetscErrorCode Sim::InsertInitialConditions(const InitialConditions &ic) {
     }
     if (lay_.iu >= 0) s[lay_.iu] = ic.u[p];
     if (lay_.ialpha >= 0) s[lay_.ialpha] = alpha0;
+    if (lay_.iB >= 0 && !ic.B.empty()) {
+      // b_over_rho: B/rho with the density that the setup's h implies, rho = m (hfact/h)^dim
+      const PetscReal rho = ic.m[p] * IntPow(par_.hfact / ic.h[p], (int)par_.dim);
+      const PetscReal f = par_.mhd.induction == Induction::BOverRho ? 1.0 / rho : 1.0;
+      for (int d = 0; d < 3; ++d) s[lay_.iB + d] = f * ic.B[3 * p + d];
+    }
     aux[p * kNaux + aH] = ic.h[p];
     aux[p * kNaux + aAlphaCD] = alpha0;
     aux[p * kNaux + aAlphaLoc] = alpha0;

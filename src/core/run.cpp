@@ -10,6 +10,7 @@
 #include "core/sim.hpp"
 #include "integrators/leapfrog.hpp"
 #include "io/snapshot.hpp"
+#include "mhd/mhd.hpp"
 #include "sph/switches.hpp"
 
 namespace spmhd {
@@ -121,9 +122,9 @@ PetscErrorCode Sim::AppendDiagnostics(PetscReal dt) {
     const std::string path = ctl_.output_dir + "/diagnostics.csv";
     FILE *fp = std::fopen(path.c_str(), "a");
     PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot append to %s", path.c_str());
-    std::fprintf(fp, "%" PetscInt_FMT ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", step_, (double)time_,
-                 (double)dt, (double)dg.ekin, (double)dg.eint, (double)dg.emag, (double)dg.etot, (double)dg.p[0], (double)dg.p[1],
-                 (double)dg.p[2], (double)dg.divB_mean, (double)dg.divB_max);
+    std::fprintf(fp, "%" PetscInt_FMT ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", step_,
+                 (double)time_, (double)dt, (double)dg.ekin, (double)dg.eint, (double)dg.emag, (double)dg.etot, (double)dg.p[0],
+                 (double)dg.p[1], (double)dg.p[2], (double)dg.divB_mean, (double)dg.divB_max, (double)dg.eclean);
     std::fclose(fp);
   }
   PetscFunctionReturn(0);
@@ -185,6 +186,32 @@ PetscErrorCode Sim::WriteSnapshot(const std::string &path) {
   std::vector<io::FieldView> fields = {{"x", 3, x.data()}, {"v", 3, v.data()},   {"m", 1, m.data()},
                                        {"h", 1, h.data()}, {"rho", 1, rho.data()}, {"u", 1, uu.data()},
                                        {"P", 1, P.data()}};
+  // MHD: B, div B, curl B, h|div B|/|B|, the artificial resistivity and psi (physical units).
+  std::vector<PetscReal> B, divB, curlB, err, alphaB, psi;
+  if (par_.mhd.on) {
+    B.assign(lp_.B.begin(), lp_.B.begin() + 3 * n);
+    divB.resize(n);
+    curlB.resize(3 * n);
+    err.resize(n);
+    PetscCall(MhdDivCurlB(par_, nl_, lp_, divB.data(), curlB.data()));
+    for (PetscInt p = 0; p < n; ++p) {
+      const PetscReal Bm = std::sqrt(B[3 * p] * B[3 * p] + B[3 * p + 1] * B[3 * p + 1] + B[3 * p + 2] * B[3 * p + 2]);
+      err[p] = Bm > 0 ? h[p] * std::fabs(divB[p]) / Bm : 0;
+    }
+    fields.push_back({"B", 3, B.data()});
+    fields.push_back({"divB", 1, divB.data()});
+    fields.push_back({"curlB", 3, curlB.data()});
+    fields.push_back({"divB_err", 1, err.data()});
+    if (par_.mhd.ar == ArSwitch::TP13) {
+      alphaB.resize(n);
+      for (PetscInt p = 0; p < n; ++p) alphaB[p] = lp_.Q(p, qAlphaB);
+      fields.push_back({"alphaB", 1, alphaB.data()});
+    }
+    if (lay_.ipsi >= 0) {
+      psi.assign(lp_.psi.begin(), lp_.psi.begin() + n);
+      fields.push_back({"psi", 1, psi.data()});
+    }
+  }
   std::vector<io::FieldView> all = fields;
   all.push_back({"state", (int)nv, u, "restart"});
   all.push_back({"aux", (int)kNaux, aux.data(), "restart"});
@@ -305,7 +332,7 @@ PetscErrorCode Sim::Run() {
     if (!rank) {
       FILE *fp = std::fopen((ctl_.output_dir + "/diagnostics.csv").c_str(), "w");
       PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-output_dir: cannot write %s/diagnostics.csv", ctl_.output_dir.c_str());
-      std::fprintf(fp, "step,time,dt,ekin,eint,emag,etot,px,py,pz,divB_mean,divB_max\n");
+      std::fprintf(fp, "step,time,dt,ekin,eint,emag,etot,px,py,pz,divB_mean,divB_max,eclean\n");
       std::fclose(fp);
     }
     PetscCall(AppendDiagnostics(0));
@@ -318,17 +345,18 @@ PetscErrorCode Sim::Run() {
   const PetscInt step0 = step_;
   const PetscReal eps = 1e-12 * std::max((PetscReal)1, ctl_.t_final);
   PetscCall(PetscLogStagePush(ev.stage_step));
+  PetscCall(BuildHalo());
   while (time_ < ctl_.t_final - eps && step_ - step0 < ctl_.max_steps) {
     PetscReal dt = std::min(dt_next_, ctl_.t_final - time_);
     if (next_output_ > time_ && next_output_ - time_ < dt) dt = next_output_ - time_;
-    PetscCall(BuildHalo());
     PetscCall(StepTS(dt));
     PetscCall(PostStep(dt));
     PetscCall(Migrate());
+    PetscCall(BuildHalo());  // for the next step, the smoothing, diagnostics and output below
+    if (par_.mhd.smooth_every > 0 && step_ % par_.mhd.smooth_every == 0) PetscCall(SmoothMagneticField());
     if (step_ % ctl_.diag_every == 0) PetscCall(AppendDiagnostics(dt));
     const bool done = time_ >= ctl_.t_final - eps;
     if (time_ >= next_output_ - eps || done) {
-      PetscCall(BuildHalo());
       PetscCall(PetscLogStagePop());
       PetscCall(WriteOutput(output_index_++));
       PetscCall(PetscLogStagePush(ev.stage_step));
@@ -340,7 +368,6 @@ PetscErrorCode Sim::Run() {
   PetscCall(PetscLogStagePop());
   if (step_ - step0 >= ctl_.max_steps && time_ < ctl_.t_final - eps) {
     // Stopped by -max_steps: keep the state so that -restart continues from here.
-    PetscCall(BuildHalo());
     PetscCall(WriteOutput(output_index_++));
     PetscCall(PetscPrintf(comm_, "stopped after -max_steps %" PetscInt_FMT " at t = %g\n", ctl_.max_steps, (double)time_));
   }

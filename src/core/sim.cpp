@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mhd/mhd.hpp"
 #include "sph/density.hpp"
 #include "sph/eos.hpp"
 #include "sph/force.hpp"
@@ -157,9 +158,21 @@ PetscErrorCode Sim::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     EosPressure(par_, lp_.Q(p, qRho), uu, &lp_.Q(p, qP), &lp_.Q(p, qCs));
     lp_.Q(p, qAlpha) = ViscosityAlpha(par_, lay_, &lp_.S[p * nvar], &aux[p * kNaux]);
   }
+  if (par_.mhd.on) MhdFillFields(par_, lay_, 0, nown, lp_);
+  MhdSignalSpeeds(par_, lp_);
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  if (par_.mhd.on) {
+    // B and psi of ghosts (b_over_rho needs their rho), the cleaning speed, the resistivity switch.
+    PetscCall(MhdCleaningSpeed(comm_, par_, lp_));
+    lp_.sigma_clean = MhdCleanSigma(par_);
+    MhdFillFields(par_, lay_, 0, lp_.nloc, lp_);
+    if (par_.mhd.ar == ArSwitch::TP13) {
+      PetscCall(MhdResistivitySwitch(par_, nl_, lp_));
+      PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+    }
+  }
   if (!for_output) {
     for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);
     divv_last_.resize(nown);
@@ -208,7 +221,7 @@ PetscErrorCode Sim::Density(Vec U) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::ComputeDiagnostics(Vec U, Diagnostics *dg) const {
+PetscErrorCode Sim::ComputeDiagnostics(Vec U, Diagnostics *dg) {
   PetscFunctionBegin;
   const PetscScalar *u;
   PetscInt n;
@@ -232,9 +245,59 @@ PetscErrorCode Sim::ComputeDiagnostics(Vec U, Diagnostics *dg) const {
   PetscCallMPI(MPI_Allreduce(loc, glob, 5, MPIU_REAL, MPI_SUM, comm_));
   dg->ekin = glob[0];
   dg->eint = glob[1];
-  dg->emag = 0;
-  dg->etot = glob[0] + glob[1];
   for (int d = 0; d < 3; ++d) dg->p[d] = glob[2 + d];
+  if (par_.mhd.on) PetscCall(MagneticDiagnostics(U, dg));
+  dg->etot = dg->ekin + dg->eint + dg->emag;
+  PetscFunctionReturn(0);
+}
+
+// E_mag = sum m B^2/(2 mu0 rho), the cleaning energy and h|div B|/|B| statistics at the state U.
+PetscErrorCode Sim::MagneticDiagnostics(Vec U, Diagnostics *dg) {
+  PetscFunctionBegin;
+  PetscCall(Density(U));
+  divB_.resize(lp_.nown);
+  PetscCall(MhdDivCurlB(par_, nl_, lp_, divB_.data(), nullptr));
+  PetscReal loc[4] = {0, 0, 0, 0}, mx = 0;  // emag, eclean, sum err, count
+  const PetscReal mu0 = par_.mhd.mu0, ch2 = lp_.ch * lp_.ch;
+  for (PetscInt p = 0; p < lp_.nown; ++p) {
+    const PetscReal *B = lp_.Bv(p);
+    const PetscReal B2 = B[0] * B[0] + B[1] * B[1] + B[2] * B[2], m = lp_.Q(p, qM), rho = lp_.Q(p, qRho);
+    loc[0] += 0.5 * m * B2 / (mu0 * rho);
+    if (lay_.ipsi >= 0 && ch2 > 0) loc[1] += 0.5 * m * lp_.psi[p] * lp_.psi[p] / (mu0 * ch2 * rho);
+    if (B2 > 0 && lp_.Q(p, qFlag) == 0) {
+      const PetscReal e = lp_.Q(p, qH) * std::fabs(divB_[p]) / std::sqrt(B2);
+      loc[2] += e;
+      loc[3] += 1;
+      mx = std::max(mx, e);
+    }
+  }
+  PetscReal glob[4];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_REAL, MPI_SUM, comm_));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &mx, 1, MPIU_REAL, MPI_MAX, comm_));
+  dg->emag = glob[0];
+  dg->eclean = glob[1];
+  dg->divB_mean = glob[3] > 0 ? glob[2] / glob[3] : 0;
+  dg->divB_max = mx;
+  PetscFunctionReturn(0);
+}
+
+// -mhd_smooth_every: B_i <- sum_j B_j (m_j/rho_j) W_ij / sum_j (m_j/rho_j) W_ij (talk notes, "smoothing of the field").
+PetscErrorCode Sim::SmoothMagneticField() {
+  PetscFunctionBegin;
+  Vec U;
+  PetscCall(CreateStateVec(&U));
+  PetscCall(Density(U));
+  std::vector<PetscReal> Bs(3 * lp_.nown);
+  PetscCall(MhdSmoothB(par_, nl_, lp_, Bs.data()));
+  PetscScalar *u;
+  PetscCall(VecGetArray(U, &u));
+  for (PetscInt p = 0; p < lp_.nown; ++p) {
+    if (lp_.Q(p, qFlag) != 0) continue;
+    const PetscReal f = par_.mhd.induction == Induction::BOverRho ? 1.0 / lp_.Q(p, qRho) : 1.0;
+    for (int d = 0; d < 3; ++d) u[p * lay_.nvar + lay_.iB + d] = f * Bs[3 * p + d];
+  }
+  PetscCall(VecRestoreArray(U, &u));
+  PetscCall(DestroyStateVec(&U));
   PetscFunctionReturn(0);
 }
 

@@ -20,7 +20,9 @@ struct InitialConditions {
   std::array<PetscReal, 3> grid_lo{}, grid_hi{};  // DMDA box (domain + boundary layers)
   PetscReal gamma = 5.0 / 3.0;
   PetscReal t_final = 0.2;
+  PetscBool mhd = PETSC_FALSE;           // the setup defines a magnetic field (Defaults phase)
   std::vector<PetscReal> x, v, u, m, h;  // x, v: 3 per particle
+  std::vector<PetscReal> B;              // 3 per particle (MHD setups; empty otherwise)
   std::vector<PetscInt> flag;            // 1: fixed boundary particle
   PetscInt64 id_offset = 0;              // global id of this rank's first particle
   PetscInt Count() const { return (PetscInt)m.size(); }
@@ -31,6 +33,12 @@ struct InitialConditions {
     m.push_back(mp);
     h.push_back(hp);
     flag.push_back(fl);
+  }
+  // MHD setups: the same plus the magnetic field B (code units with mu_0 = -mhd_mu0).
+  void Push(const PetscReal xp[3], const PetscReal vp[3], PetscReal up, PetscReal mp, PetscReal hp, PetscInt fl,
+            const PetscReal Bp[3]) {
+    Push(xp, vp, up, mp, hp, fl);
+    B.insert(B.end(), Bp, Bp + 3);
   }
 };
 
@@ -49,6 +57,7 @@ struct RunControl {
 
 struct Diagnostics {
   PetscReal ekin = 0, eint = 0, emag = 0, etot = 0, p[3] = {0, 0, 0}, divB_mean = 0, divB_max = 0;
+  PetscReal eclean = 0;  // cleaning energy sum m psi^2/(2 mu0 c_h^2 rho) (Tricco, Price & Bate 2016)
 };
 
 class Sim {
@@ -63,7 +72,9 @@ class Sim {
   PetscErrorCode Run();                      // integrates to t_final with output
   PetscErrorCode ComputeRHS(Vec U, Vec F);   // the SPH RHS of the packed state U
   PetscErrorCode Density(Vec U);             // density pass only (for output), h guesses kept
-  PetscErrorCode ComputeDiagnostics(Vec U, Diagnostics *d) const;
+  PetscErrorCode ComputeDiagnostics(Vec U, Diagnostics *d);  // with MHD: runs a density pass
+  PetscErrorCode SmoothMagneticField();  // -mhd_smooth_every: B <- kernel average of B
+  PetscErrorCode MagneticDiagnostics(Vec U, Diagnostics *d);
   PetscErrorCode CreateStateVec(Vec *U);     // zero-copy view of the swarm field "state"
   PetscErrorCode DestroyStateVec(Vec *U);
 
@@ -122,6 +133,7 @@ class Sim {
   std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
   std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search
   std::vector<PetscReal> divv_last_, cs_last_, h_last_; // owned, from the last RHS (CD10 switch)
+  std::vector<PetscReal> divB_;                         // owned div B of the last diagnostics/output pass
   TS ts_ = nullptr;
   Vec U_ = nullptr;
   PetscReal time_ = 0, dt_next_ = 0, dt_stage_min_ = PETSC_MAX_REAL, dt_last_ = 0;

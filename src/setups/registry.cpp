@@ -88,4 +88,35 @@ PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const 
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode PeriodicBoxBuild(SetupContext *sc, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
+                                PetscReal rho, PetscReal gamma, const BoxState &state) {
+  PetscFunctionBegin;
+  InitialConditions &ic = *sc->ic;
+  const int dim = (int)sc->par->dim;
+  std::vector<PetscReal> x;
+  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, PETSC_FALSE, &x));
+  const PetscInt64 N = (PetscInt64)(x.size() / 3);
+  PetscInt64 b, e;
+  EvenSplit(sc->comm, N, &b, &e);
+  PetscReal vol = 1;
+  for (int d = 0; d < dim; ++d) vol *= hi[d] - lo[d];
+  const PetscReal m = rho * vol / (PetscReal)N;
+  const PetscReal h = sc->par->hfact * std::pow(m / rho, 1.0 / dim);
+  for (PetscInt64 p = b; p < e; ++p) {
+    PetscReal v[3] = {0, 0, 0}, B[3] = {0, 0, 0}, P = 0;
+    state(&x[3 * p], v, &P, B);
+    ic.Push(&x[3 * p], v, P / ((gamma - 1) * rho), m, h, 0, B);
+  }
+  ic.id_offset = b;
+  ic.dom.dim = dim;
+  for (int d = 0; d < 3; ++d) {
+    ic.dom.lo[d] = d < dim ? lo[d] : 0.0;
+    ic.dom.hi[d] = d < dim ? hi[d] : 1.0;
+    ic.dom.periodic[d] = PETSC_TRUE;
+  }
+  ic.grid_lo = ic.dom.lo;
+  ic.grid_hi = ic.dom.hi;
+  PetscFunctionReturn(0);
+}
+
 }  // namespace spmhd

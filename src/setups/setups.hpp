@@ -4,6 +4,7 @@
 #pragma once
 #include <petscsys.h>
 
+#include <functional>
 #include <vector>
 
 #include "core/sim.hpp"
@@ -34,5 +35,30 @@ PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const 
                              PetscBool close_packed, std::vector<PetscReal> *x);
 // Splits a global list of N items evenly: this rank's [begin, end).
 void EvenSplit(MPI_Comm comm, PetscInt64 N, PetscInt64 *begin, PetscInt64 *end);
+
+// Uniform periodic box (MHD setups): density rho on the cubic lattice of n[d] points over [lo, hi)
+// along the first dim axes, equal masses, periodic in every axis (inactive axes [0, 1]); state(x, v,
+// &P, B) gives each particle's velocity, pressure and magnetic field. Sets id_offset, dom, grid.
+using BoxState = std::function<void(const PetscReal x[3], PetscReal v[3], PetscReal *P, PetscReal B[3])>;
+PetscErrorCode PeriodicBoxBuild(SetupContext *sc, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
+                                PetscReal rho, PetscReal gamma, const BoxState &state);
+
+// One side of a shock tube: density, pressure, velocity and (MHD tubes) magnetic field.
+struct TubeState {
+  PetscReal rho, P;
+  PetscReal v[3], B[3];
+};
+// Shock tube on x in [-0.5, 0.5] with the interface at x = 0 (Sod and the MHD tubes): equal-mass
+// particles, nx across the left half and a right spacing (rho_L/rho_R)^(1/dim) times the left one,
+// fixed boundary particles (flag 1, two kernel supports deep) beyond x = -0.5 and 0.5 carrying the
+// adjacent state. dim 1, or dim 3: a slab of ny x ny left-state layers (ny even), periodic in y and z.
+// setup names the setup in error messages; with mhd each particle gets its state's B.
+PetscErrorCode ShockTubeBuild(SetupContext *sc, const char *setup, PetscInt nx, PetscInt ny, const TubeState &L,
+                              const TubeState &R, PetscReal gamma, PetscBool mhd);
+
+// Exact field of the circularly polarised Alfven wave of -setup alfven_wave (Toth 2000) at time t:
+// wave vector at angle theta (radians) to the x axis, B_par = 1, amplitude 0.1, v = +B_perp, so
+// the wave travels in -x_par at v_A = 1 (period 1).
+void AlfvenExactB(PetscReal theta, PetscReal t, const PetscReal x[3], PetscReal B[3]);
 
 }  // namespace spmhd

@@ -21,6 +21,11 @@ struct LocalParticles {
   std::vector<PetscReal> S;     // nloc * nvar packed state (ghost positions already shifted)
   std::vector<PetscReal> q;     // nloc * kNq density-pass quantities (see enum Q)
   std::vector<PetscReal> curlv; // nown |curl v| (for the Cullen-Dehnen limiter)
+  std::vector<PetscReal> B;     // nloc * 3 magnetic field (MHD)
+  std::vector<PetscReal> psi;   // nloc cleaning field psi in physical units (MHD with cleaning)
+  PetscReal ch = 0;             // cleaning wave speed of this evaluation
+  PetscReal sigma_clean = 0;    // psi decay constant: tau = h/(sigma_clean c_h)
+  const PetscReal *Bv(PetscInt i) const { return &B[3 * i]; }
   const PetscReal *X(PetscInt i) const { return &S[i * nvar]; }
   PetscReal Q(PetscInt i, int k) const { return q[i * kNq + k]; }
   PetscReal &Q(PetscInt i, int k) { return q[i * kNq + k]; }

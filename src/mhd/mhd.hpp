@@ -1,0 +1,30 @@
+// Ideal SPMHD units outside the force loop: packed-state slots, B and psi on owned + ghost
+// particles, the Tricco & Price (2013) resistivity switch, div B / curl B estimates, kernel
+// smoothing of B, and the magnetic and cleaning energies. The pair terms are in mhd/pair_terms.hpp.
+#pragma once
+#include "sph/local.hpp"
+
+namespace spmhd {
+
+// Registers "B" (or "B_over_rho") and, with cleaning, "psi" (or "psi_over_ch").
+void MhdRegisterSlots(const Params &par, StateLayout *lay);
+// B (physical) of particles [begin, end) from the state (times rho for b_over_rho), and psi
+// (physical: c_h psi/c_h for constrained cleaning) given lp.ch.
+void MhdFillFields(const Params &par, const StateLayout &lay, PetscInt begin, PetscInt end, LocalParticles &lp);
+// Fast magnetosonic speed sqrt(c^2 + B^2/(mu0 rho)) into qVsig for owned particles.
+void MhdSignalSpeeds(const Params &par, LocalParticles &lp);
+// alpha_B = min(h |grad B| / |B|, ar_alpha) (Tricco & Price 2013, eq. 19) into qAlphaB of owned particles.
+PetscErrorCode MhdResistivitySwitch(const Params &par, const NeighbourList &nl, LocalParticles &lp);
+// div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad_i W_ij(h_i), curl B likewise (owned).
+PetscErrorCode MhdDivCurlB(const Params &par, const NeighbourList &nl, const LocalParticles &lp, PetscReal *divB,
+                           PetscReal *curlB);
+// <B>_i = sum_j B_j (m_j/rho_j) W_ij / sum_j (m_j/rho_j) W_ij over the neighbours and self (owned).
+PetscErrorCode MhdSmoothB(const Params &par, const NeighbourList &nl, const LocalParticles &lp, PetscReal *Bsmooth);
+// The cleaning speed for this evaluation: ch_factor * max_i fast speed (global).
+PetscErrorCode MhdCleaningSpeed(MPI_Comm comm, const Params &par, LocalParticles &lp);
+// psi decay rate sigma (default 0.3 in 1D/2D, 1.0 in 3D after Tricco & Price 2012).
+inline PetscReal MhdCleanSigma(const Params &par) {
+  return par.mhd.sigma >= 0 ? par.mhd.sigma : (par.dim == 3 ? 1.0 : 0.3);
+}
+
+}  // namespace spmhd

@@ -1,0 +1,87 @@
+// Circularly polarised Alfven wave (Toth 2000, J. Comput. Phys. 161, 605; Price et al. 2018,
+// PASA 35, e031, sec. 5.6.1): rho 1, P 0.1, B_par 1, v_perp = B_perp = 0.1 sin(2 pi x_par),
+// v_z = B_z = 0.1 cos(2 pi x_par), gamma 5/3, wave vector at -alfven_angle to the x axis in the
+// periodic box [0, 1/cos] x [0, 1/sin] (one wavelength along x_par). v = +B_perp: the wave
+// travels in -x_par at v_A = 1, period 1. -dim 3 adds -nz periodic layers in z.
+#include <cmath>
+
+#include "setups/setups.hpp"
+
+namespace spmhd {
+
+namespace {
+constexpr PetscReal kAmp = 0.1, kBpar = 1.0, kRho = 1.0, kP = 0.1;
+
+// Field B and, unless v is null, velocity v = B - B_par e_par of the wave at time t.
+void AlfvenState(PetscReal theta, PetscReal t, const PetscReal x[3], PetscReal B[3], PetscReal v[3]) {
+  const PetscReal c = std::cos(theta), s = std::sin(theta);
+  const PetscReal phase = 2 * PETSC_PI * (x[0] * c + x[1] * s + t);
+  const PetscReal bperp = kAmp * std::sin(phase), bz = kAmp * std::cos(phase);
+  B[0] = kBpar * c - bperp * s;
+  B[1] = kBpar * s + bperp * c;
+  B[2] = bz;
+  if (v) {
+    v[0] = -bperp * s;
+    v[1] = bperp * c;
+    v[2] = bz;
+  }
+}
+}  // namespace
+
+void AlfvenExactB(PetscReal theta, PetscReal t, const PetscReal x[3], PetscReal B[3]) { AlfvenState(theta, t, x, B, nullptr); }
+
+PetscErrorCode SetupAlfvenWave(SetupContext *sc) {
+  PetscFunctionBegin;
+  InitialConditions &ic = *sc->ic;
+  PetscInt nx = 64, nz = 6;
+  PetscReal angle = 30;
+  PetscOptionsBegin(sc->comm, sc->prefix, "Circularly polarised Alfven wave setup (-setup alfven_wave)", "Setup");
+  PetscCall(PetscOptionsInt("-nx", "Particles along x (ny = round(nx Ly/Lx) for near-square spacing)", "", nx, &nx, nullptr));
+  PetscCall(PetscOptionsInt("-nz", "Particle layers along z (3D), at the x spacing", "", nz, &nz, nullptr));
+  PetscCall(PetscOptionsReal("-alfven_angle", "Angle of the wave vector to the x axis, degrees (0 < angle < 90)", "", angle, &angle, nullptr));
+  PetscOptionsEnd();
+  ic.gamma = 5.0 / 3.0;
+  ic.t_final = 1.0;
+  ic.mhd = PETSC_TRUE;
+  if (sc->phase == SetupContext::Phase::Defaults) {
+    if (!sc->dim_set) sc->par->dim = 2;
+    PetscFunctionReturn(0);
+  }
+  const int dim = (int)sc->par->dim;
+  PetscCheck(dim == 2 || dim == 3, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-setup alfven_wave supports -dim 2 and -dim 3 (got %d)", dim);
+  PetscCheck(nx > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nx must be positive (got %" PetscInt_FMT ")", nx);
+  PetscCheck(dim == 2 || nz > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nz must be positive (got %" PetscInt_FMT ")", nz);
+  PetscCheck(angle > 0 && angle < 90, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-alfven_angle must lie in (0, 90) degrees (got %g)", (double)angle);
+  const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;
+  const PetscReal theta = angle * PETSC_PI / 180.0;
+  const PetscReal Lx = 1.0 / std::cos(theta), Ly = 1.0 / std::sin(theta), dx = Lx / (PetscReal)nx;
+  const PetscInt ny = std::max<PetscInt>(1, (PetscInt)std::lround(Ly / dx));
+  const PetscInt n[3] = {nx, ny, nz};
+  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {Lx, Ly, nz * dx};
+  std::vector<PetscReal> x;
+  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, PETSC_FALSE, &x));
+  const PetscInt64 N = (PetscInt64)(x.size() / 3);
+  PetscInt64 b, e;
+  EvenSplit(sc->comm, N, &b, &e);
+  PetscReal vol = 1;
+  for (int d = 0; d < dim; ++d) vol *= hi[d] - lo[d];
+  const PetscReal m = kRho * vol / (PetscReal)N;
+  const PetscReal h = sc->par->hfact * std::pow(m / kRho, 1.0 / dim), u = kP / ((gamma - 1) * kRho);
+  for (PetscInt64 p = b; p < e; ++p) {
+    PetscReal B[3], v[3];
+    AlfvenState(theta, 0, &x[3 * p], B, v);
+    ic.Push(&x[3 * p], v, u, m, h, 0, B);
+  }
+  ic.id_offset = b;
+  ic.dom.dim = dim;
+  for (int d = 0; d < 3; ++d) {
+    ic.dom.lo[d] = lo[d];
+    ic.dom.hi[d] = d < dim ? hi[d] : 1.0;
+    ic.dom.periodic[d] = PETSC_TRUE;
+  }
+  ic.grid_lo = ic.dom.lo;
+  ic.grid_hi = ic.dom.hi;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

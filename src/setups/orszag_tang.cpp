@@ -1,0 +1,59 @@
+// Orszag-Tang vortex (Orszag & Tang 1979, J. Fluid Mech. 90, 129; as in Price 2012, J. Comput.
+// Phys. 231, 759, and Stone et al. 2008, ApJS 178, 137): periodic [0,1]^2, gamma 5/3,
+// rho 25/(36 pi), P 5/(12 pi), v = (-sin 2 pi y, sin 2 pi x, 0), B = B0 (-sin 2 pi y, sin 4 pi x, 0)
+// with B0 = 1/sqrt(4 pi), t = 0.5. Uniform cubic lattice; -dim 3 gives a slab of -nz layers
+// periodic in z at the same spacing.
+#include <cmath>
+
+#include "setups/setups.hpp"
+
+namespace spmhd {
+
+PetscErrorCode SetupOrszagTang(SetupContext *sc) {
+  PetscFunctionBegin;
+  InitialConditions &ic = *sc->ic;
+  PetscInt nx = 128, nz = 6;
+  PetscOptionsBegin(sc->comm, sc->prefix, "Orszag-Tang vortex setup (-setup orszag_tang)", "Setup");
+  PetscCall(PetscOptionsInt("-nx", "Particles along x and y", "", nx, &nx, nullptr));
+  PetscCall(PetscOptionsInt("-nz", "Particle layers along z (3D slab), at the x spacing", "", nz, &nz, nullptr));
+  PetscOptionsEnd();
+  ic.gamma = 5.0 / 3.0;
+  ic.t_final = 0.5;
+  ic.mhd = PETSC_TRUE;
+  if (sc->phase == SetupContext::Phase::Defaults) {
+    if (!sc->dim_set) sc->par->dim = 2;
+    PetscFunctionReturn(0);
+  }
+  const int dim = (int)sc->par->dim;
+  PetscCheck(dim == 2 || dim == 3, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-setup orszag_tang supports -dim 2 and -dim 3 (got %d)", dim);
+  PetscCheck(nx > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nx must be positive (got %" PetscInt_FMT ")", nx);
+  PetscCheck(dim == 2 || nz > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nz must be positive (got %" PetscInt_FMT ")", nz);
+  const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;
+  const PetscReal rho = 25.0 / (36.0 * PETSC_PI), P = 5.0 / (12.0 * PETSC_PI), B0 = 1.0 / std::sqrt(4 * PETSC_PI);
+  const PetscReal dx = 1.0 / (PetscReal)nx;
+  const PetscInt n[3] = {nx, nx, nz};
+  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1, 1, nz * dx};
+  std::vector<PetscReal> x;
+  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, PETSC_FALSE, &x));
+  const PetscInt64 N = (PetscInt64)(x.size() / 3);
+  PetscInt64 b, e;
+  EvenSplit(sc->comm, N, &b, &e);
+  const PetscReal m = rho * (dim == 3 ? hi[2] : 1.0) / (PetscReal)N;
+  const PetscReal h = sc->par->hfact * std::pow(m / rho, 1.0 / dim), u = P / ((gamma - 1) * rho);
+  for (PetscInt64 p = b; p < e; ++p) {
+    const PetscReal *xp = &x[3 * p];
+    const PetscReal v[3] = {-std::sin(2 * PETSC_PI * xp[1]), std::sin(2 * PETSC_PI * xp[0]), 0};
+    const PetscReal B[3] = {-B0 * std::sin(2 * PETSC_PI * xp[1]), B0 * std::sin(4 * PETSC_PI * xp[0]), 0};
+    ic.Push(xp, v, u, m, h, 0, B);
+  }
+  ic.id_offset = b;
+  ic.dom.dim = dim;
+  ic.dom.lo = {0, 0, 0};
+  ic.dom.hi = {1, 1, dim == 3 ? hi[2] : 1.0};
+  ic.dom.periodic = {PETSC_TRUE, PETSC_TRUE, PETSC_TRUE};
+  ic.grid_lo = ic.dom.lo;
+  ic.grid_hi = ic.dom.hi;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd
