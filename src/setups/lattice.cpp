@@ -23,7 +23,7 @@ PetscErrorCode SetupLattice(SetupContext *sc) {
   InitialConditions &ic = *sc->ic;
   PetscInt n[3] = {16, 16, 16};
   PetscBool close_packed = PETSC_FALSE;
-  PetscReal rho0 = 1, P0 = 1, noise = 0, vnoise = 0;
+  PetscReal rho0 = 1, P0 = 1, noise = 0, vnoise = 0, B0 = 0, v0 = 0;
   const char *types[] = {"cubic", "close_packed"};
   PetscInt type = 0;
   PetscOptionsBegin(sc->comm, sc->prefix, "Uniform lattice setup (-setup lattice)", "Setup");
@@ -37,7 +37,10 @@ PetscErrorCode SetupLattice(SetupContext *sc) {
   PetscCall(PetscOptionsReal("-lattice_P", "Pressure", "", P0, &P0, nullptr));
   PetscCall(PetscOptionsReal("-lattice_noise", "Random displacement, in lattice spacings", "", noise, &noise, nullptr));
   PetscCall(PetscOptionsReal("-lattice_vnoise", "Random velocity amplitude, in sound speeds", "", vnoise, &vnoise, nullptr));
+  PetscCall(PetscOptionsReal("-lattice_B0", "Sine field B = B0 (sin 2pi x + sin 2pi y, sin 2pi x, sin 2pi y) (0: hydro)", "", B0, &B0, nullptr));
+  PetscCall(PetscOptionsReal("-lattice_v0", "Sine flow v = v0 (sin 2pi y, sin 2pi x, sin 2pi x) added to the noise", "", v0, &v0, nullptr));
   PetscOptionsEnd();
+  ic.mhd = B0 != 0 ? PETSC_TRUE : PETSC_FALSE;
   ic.gamma = 5.0 / 3.0;
   ic.t_final = 0.1;
   if (sc->phase == SetupContext::Phase::Defaults) PetscFunctionReturn(0);
@@ -72,7 +75,13 @@ PetscErrorCode SetupLattice(SetupContext *sc) {
         vp[d] = vnoise * cs * HashUniform((uint64_t)p, (uint64_t)(3 + d));
       }
     }
-    ic.Push(xp, vp, u, m, h, 0);
+    const PetscReal sx = std::sin(2 * PETSC_PI * xp[0]), sy = dim > 1 ? std::sin(2 * PETSC_PI * xp[1]) : 0;
+    vp[0] += v0 * sy;
+    vp[1] += v0 * sx;
+    vp[2] += v0 * sx;
+    const PetscReal Bp[3] = {B0 * (sx + sy), B0 * sx, B0 * sy};
+    if (ic.mhd) ic.Push(xp, vp, u, m, h, 0, Bp);
+    else ic.Push(xp, vp, u, m, h, 0);
   }
   ic.id_offset = b;
   ic.dom.dim = dim;

@@ -127,15 +127,17 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       }
     }
     for (int d = 0; d < 3; ++d) {
-      Fi[lay.ix + d] = vi[d];
-      Fi[lay.iv + d] = (d < dim) ? a[d] : 0.0;
+      // Inactive axes: positions stay at 0 while v and B keep 3 components (2.5D MHD); the
+      // hydro force has no component there, the magnetic tension may.
+      Fi[lay.ix + d] = (d < dim) ? vi[d] : 0.0;
+      Fi[lay.iv + d] = a[d];
     }
     if constexpr (MHD) {
       const PetscReal fsub = SubtractWeight(mp, Pi, B2i);
       const PetscReal norm = -rhoOi;  // -1/(Omega_i rho_i)
       PetscReal dBdt[3];
       for (int d = 0; d < 3; ++d) {
-        if (fsub > 0 && d < dim) Fi[lay.iv + d] -= fsub * Bi[d] * sdiv;
+        if (fsub > 0) Fi[lay.iv + d] -= fsub * Bi[d] * sdiv;
         dBdt[d] = norm * dB[d] - gpsi[d] + 0.5 * rhoi * dBres[d];
       }
       divB *= norm;
