@@ -150,6 +150,46 @@ help)
     grep -q -- "$v" $W/h && echo "ok   value $v listed" || { echo "FAIL value $v missing from -help"; fail=1; }
   done
   ;;
+mhd_derivs)
+  # SPMHD operators on a periodic lattice with analytic sine B and v (tests/cases/mhd_derivs.cpp):
+  # div B, curl B, the induction rate and the Lorentz force against the analytic values, second
+  # order in the spacing; artificial resistivity removes magnetic energy.
+  declare -A D
+  for nx in 16 32 64; do
+    run $BIN -setup lattice -dim 2 -nx $nx -lattice_B0 0.3 -lattice_v0 0.1 -av_alpha 0 -t_final 0 -output_dir $W/d$nx -quiet
+    read -r _ _ _ _ _ a b c d < <($B/tests/mhd_derivs $W/d$nx/snap_00000.h5 0.3 0.1)
+    D[$nx,divB]=$a; D[$nx,curlB]=$b; D[$nx,dBdt]=$c; D[$nx,accel]=$d
+  done
+  check "relL2 div B nx=32" ${D[32,divB]} "<" 1.5e-2; check "relL2 curl B nx=32" ${D[32,curlB]} "<" 1.5e-2
+  check "relL2 dB/dt nx=32" ${D[32,dBdt]} "<" 1.5e-2; check "relL2 Lorentz accel nx=32" ${D[32,accel]} "<" 4e-2
+  for f in divB curlB dBdt accel; do
+    check "order $f" $(awk -v a=${D[16,$f]} -v b=${D[64,$f]} 'BEGIN{print log(a/b)/log(4)}') ">=" 1.8
+  done
+  run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.3 -lattice_v0 0.1 -av_alpha 0 -mhd_ar const -t_final 0 -output_dir $W/ar -quiet
+  read -r _ de _ rel < <($B/tests/mhd_derivs --ar $W/ar/snap_00000.h5 $W/d32/snap_00000.h5)
+  check "AR magnetic energy rate" $de "<" 0; check "AR relative size" $(awk -v r=$rel 'BEGIN{print -r}') ">" 1e-3
+  # 3D lattice too
+  run $BIN -setup lattice -dim 3 -nx 24 -lattice_B0 0.3 -lattice_v0 0.1 -av_alpha 0 -t_final 0 -output_dir $W/d3 -quiet
+  read -r _ _ _ _ _ a b c d < <($B/tests/mhd_derivs $W/d3/snap_00000.h5 0.3 0.1)
+  check "3D relL2 div B" $a "<" 1.5e-2; check "3D relL2 dB/dt" $c "<" 1.5e-2; check "3D relL2 accel" $d "<" 5e-2
+  ;;
+mhd_energy)
+  # Total energy (kinetic + internal + magnetic) conserved by the SPMHD discretisation: relative drift
+  # over t = 0.05 below 1e-8 for ideal MHD in each formulation and resistivity switch; with
+  # constrained cleaning and no damping (sigma 0) E + E_clean is conserved likewise, while Dedner
+  # cleaning (not energy-conjugate) is not: the constrained scheme never adds energy.
+  for o in "" "-mhd_ar const" "-mhd_ar tp13" "-mhd_induction b_over_rho"; do
+    run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.3 -lattice_v0 0.1 -t_final 0.05 $o -output_dir $W/e -quiet
+    check "energy drift [$o]" $(awk -F, 'NR==2{e=$7} END{d=($7-e)/e; print d<0?-d:d}' $W/e/diagnostics.csv) "<" 1e-8
+  done
+  # leapfrog: second-order time error only (1.1e-5 measured at the default CFL)
+  run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.3 -lattice_v0 0.1 -t_final 0.05 -ts_type leapfrog -output_dir $W/e -quiet
+  check "energy drift [leapfrog]" $(awk -F, 'NR==2{e=$7} END{d=($7-e)/e; print d<0?-d:d}' $W/e/diagnostics.csv) "<" 5e-5
+  run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.3 -lattice_v0 0.1 -t_final 0.05 -mhd_cleaning constrained -mhd_clean_sigma 0 -output_dir $W/c -quiet
+  check "E+E_clean drift, constrained" $(awk -F, 'NR==2{e=$7+$13} END{d=($7+$13-e)/e; print d<0?-d:d}' $W/c/diagnostics.csv) "<" 1e-8
+  run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.3 -lattice_v0 0.1 -t_final 0.05 -mhd_cleaning constrained -output_dir $W/c2 -quiet
+  check "E+E_clean never increases (constrained, sigma default)" $(awk -F, 'NR==2{p=$7+$13; mx=0} NR>2{d=$7+$13-p; if(d>mx)mx=d; p=$7+$13} END{print mx}' $W/c2/diagnostics.csv) "<=" 1e-12
+  ;;
 *) echo "unknown test $T"; exit 2;;
 esac
 [ $fail = 0 ] && echo "PASS $T" || echo "FAILED $T"
