@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Case tests driven by ctest: cases.sh TEST BUILD_DIR. Each test asserts numbers (see each block).
-set -u
+set -u -o pipefail  # pipefail: a failing check piped into a prefixing filter still fails
 T=$1; B=$2
 BIN=$B/bin/spmhd; CMP=$B/tests/snapcmp; SODERR=$B/tests/sod_error
 MPI="mpiexec --allow-run-as-root --oversubscribe"
@@ -189,6 +189,31 @@ mhd_energy)
   check "E+E_clean drift, constrained" $(awk -F, 'NR==2{e=$7+$13} END{d=($7+$13-e)/e; print d<0?-d:d}' $W/c/diagnostics.csv) "<" 1e-8
   run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.3 -lattice_v0 0.1 -t_final 0.05 -mhd_cleaning constrained -output_dir $W/c2 -quiet
   check "E+E_clean never increases (constrained, sigma default)" $(awk -F, 'NR==2{p=$7+$13; mx=0} NR>2{d=$7+$13-p; if(d>mx)mx=d; p=$7+$13} END{print mx}' $W/c2/diagnostics.csv) "<=" 1e-12
+  ;;
+mhd_ranks)
+  # Orszag-Tang initial RHS (forces, dB/dt, dpsi/dt in restart/rate; div B, alpha_B) on 1, 2, 4
+  # ranks agree to 1e-12 relative; also a 3D slab with Dedner cleaning and subtraction.
+  O=$(dirname $0)/../../options
+  for c in "-options_file $O/orszag_tang.opts -nx 48" "-options_file $O/orszag_tang.opts -dim 3 -nx 24 -nz 6 -mhd_cleaning dedner -mhd_divb_subtract -mhd_induction b_over_rho"; do
+    for n in 1 2 4; do run $MPI -n $n $BIN $c -t_final 0 -output_dir $W/r$n -quiet; done
+    for n in 2 4; do
+      $CMP diff $W/r1/snap_00000.h5 $W/r$n/snap_00000.h5 rho,B,divB,restart/rate 1e-12 | awk -v p="[$c] np=$n: " '{print p $0}' || fail=1
+    done
+  done
+  ;;
+mhd_options)
+  # Every MHD option and value is in -help; unknown values exit non-zero naming the option.
+  $BIN -help > $W/h 2>&1 || { echo "FAIL -help exit status"; fail=1; }
+  for o in -mhd -mhd_mu0 -mhd_induction -mhd_divb_subtract -mhd_divb_subtract_beta -mhd_cleaning -mhd_clean_ch_factor \
+           -mhd_clean_sigma -mhd_smooth_every -mhd_ar -mhd_ar_alpha b_over_rho dedner constrained tp13; do
+    grep -q -- "$o" $W/h && echo "ok   $o listed" || { echo "FAIL $o missing from -help"; fail=1; }
+  done
+  for o in "-mhd_cleaning bogus" "-mhd_ar bogus" "-mhd_induction bogus" "-mhd_mu0 -1" "-mhd_clean_ch_factor 0"; do
+    set -- $o
+    if $BIN -options_file $(dirname $0)/../../options/orszag_tang.opts $o -t_final 0 -output_dir $W/x > $W/o 2>&1; then
+      echo "FAIL exit 0 for $o"; fail=1
+    elif grep -q -- "${1#-}" $W/o; then echo "ok   $o -> $(head -1 $W/o)"; else echo "FAIL message lacks $1"; cat $W/o; fail=1; fi
+  done
   ;;
 *) echo "unknown test $T"; exit 2;;
 esac
