@@ -29,6 +29,7 @@ struct MhdParams {
   Cleaning cleaning = Cleaning::None;
   PetscReal ch_factor = 1.0;              // c_h = ch_factor * max fast speed
   PetscReal sigma = -1;                   // psi decay: tau = h/(sigma c_h); default per dim
+  PetscBool clean_heat = PETSC_FALSE;     // deposit the energy the psi damping removes as heat
   PetscInt smooth_every = 0;              // kernel-average B every N steps (0: never)
   ArSwitch ar = ArSwitch::None;
   PetscReal ar_alpha = 1.0;               // alpha_B (const) or its cap (tp13)

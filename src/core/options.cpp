@@ -133,6 +133,8 @@ PetscErrorCode Sim::SetFromOptions() {
   mp.cleaning = (Cleaning)cl;
   PetscCall(PetscOptionsReal("-mhd_clean_ch_factor", "Cleaning speed c_h / max fast speed", "", mp.ch_factor, &mp.ch_factor, nullptr));
   PetscCall(PetscOptionsReal("-mhd_clean_sigma", "psi decay: tau = h/(sigma c_h) (default 0.3 in 1D/2D, 1 in 3D)", "", mp.sigma, &mp.sigma, nullptr));
+  PetscCall(PetscOptionsBool("-mhd_clean_heat", "Deposit the energy removed by the psi damping as heat (exact energy conservation)", "",
+                             mp.clean_heat, &mp.clean_heat, nullptr));
   PetscCall(PetscOptionsInt("-mhd_smooth_every", "Kernel-smooth B every N steps (0: never)", "", mp.smooth_every, &mp.smooth_every, nullptr));
   PetscInt ar = (PetscInt)mp.ar;
   PetscCall(PetscOptionsEList("-mhd_ar", "Artificial resistivity", "", kArNames, 3, kArNames[ar], &ar, nullptr));

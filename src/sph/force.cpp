@@ -151,10 +151,13 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       if (mp.cleaning == Cleaning::Dedner) {
         // d psi/dt = -c_h^2 div B - psi/tau, tau = h/(sigma c_h)  (Dedner et al. 2002)
         Fi[lay.ipsi] = -ch * ch * divB - psii * lp.sigma_clean * ch / hi;
+        // -mhd_clean_heat: the damped cleaning energy m psi^2/(2 mu0 c_h^2 rho) goes into u
+        if (mp.clean_heat && adiabatic && ch > 0) du += psii * psii * lp.sigma_clean / (mp.mu0 * ch * rhoi * hi);
       } else if (constrained) {
         // d(psi/c_h)/dt = -c_h div B - (psi/c_h)/tau - (psi/c_h) div v/2  (Tricco, Price & Bate 2016, eq. 32)
         const PetscReal psit = ch > 0 ? psii / ch : 0;
         Fi[lay.ipsi] = -ch * divB - psit * lp.sigma_clean * ch / hi - 0.5 * psit * lp.Q(i, qDivv);
+        if (mp.clean_heat && adiabatic) du += psit * psit * lp.sigma_clean * ch / (mp.mu0 * rhoi * hi);
       }
       vsigmax = std::max(vsigmax, ch);
     }

@@ -215,6 +215,18 @@ mhd_options)
     elif grep -q -- "${1#-}" $W/o; then echo "ok   $o -> $(head -1 $W/o)"; else echo "FAIL message lacks $1"; cat $W/o; fail=1; fi
   done
   ;;
+orszag_tang)
+  # Orszag-Tang vortex to t = 0.5 at nx = 96 on 2 ranks with constrained cleaning, tp13 resistivity
+  # and -mhd_clean_heat (the energy the psi damping removes becomes heat): total momentum conserved
+  # to 1e-10 relative (to sqrt(2 M E_kin)), E_total + E_clean error below 1e-3, and mean
+  # h|div B|/|B| below 0.02 at every output.
+  run $MPI -n 2 $BIN -options_file $(dirname $0)/../../options/orszag_tang.opts -nx 96 -mhd_clean_heat -output_dir $W/ot -quiet
+  M=$(awk 'BEGIN{print 25/(36*3.141592653589793)}')
+  check "momentum drift" $(awk -F, -v M=$M 'NR==2{px=$8;py=$9;e=$4} NR>2{d=sqrt(($8-px)^2+($9-py)^2)/sqrt(2*M*e); if(d>mx)mx=d} END{print mx+0}' $W/ot/diagnostics.csv) "<" 1e-10
+  check "energy error" $(awk -F, 'NR==2{e=$7+$13} END{d=($7+$13-e)/e; print d<0?-d:d}' $W/ot/diagnostics.csv) "<" 1e-3
+  check "max over time of mean h|divB|/|B|" $(awk -F, 'NR>2{if($11>mx)mx=$11} END{print mx}' $W/ot/diagnostics.csv) "<" 0.02
+  check "final time" $(awk -F, 'END{print $2}' $W/ot/diagnostics.csv) ">=" 0.49999
+  ;;
 *) echo "unknown test $T"; exit 2;;
 esac
 [ $fail = 0 ] && echo "PASS $T" || echo "FAILED $T"
