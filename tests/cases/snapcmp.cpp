@@ -1,6 +1,10 @@
 // Snapshot checks for the case tests.
 //   snapcmp diff A.h5 B.h5 FIELD[,FIELD...] TOL   max |a-b| / max|a| per field <= TOL (TOL 0: bit-identical)
 //   snapcmp const A.h5 FIELD VALUE TOL            max |f - VALUE| / |VALUE| over particles <= TOL
+//   snapcmp region A.h5 FIELD COMP XMIN XMAX VALUE TOL   the same over particles with XMIN <= x <= XMAX
+//   snapcmp maxabs A.h5 FIELD COMP                 prints max |f[COMP]| over particles
+//   snapcmp unchanged A.h5 B.h5 FIELD COMP XMIN XMAX TOL   particles with XMIN <= x_B <= XMAX have
+//                                                  |f_B - f_A| <= TOL |f_A| (same ids: rows in id order)
 // Prints the measured numbers; exit status 1 when a check fails.
 #include <cmath>
 #include <cstdio>
@@ -58,6 +62,53 @@ int main(int argc, char **argv) {
       std::printf("%s: max |f - %g|/%g = %.3e (tol %.1e) %s\n", k.c_str(), val, val, err, tol, ok ? "ok" : "FAIL");
       fail |= !ok;
     }
+  } else if (mode == "region" && argc == 9) {
+    spmhd::io::SnapshotData a;
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
+    const std::string k = argv[3];
+    const int comp = std::atoi(argv[4]);
+    const double xmin = std::atof(argv[5]), xmax = std::atof(argv[6]), val = std::atof(argv[7]), tol = std::atof(argv[8]);
+    const int nc = a.ncomp[k];
+    const auto &f = a.fields[k], &x = a.fields["x"];
+    double err = 0;
+    int cnt = 0;
+    for (PetscInt p = 0; p < a.nlocal; ++p) {
+      if (x[3 * p] < xmin || x[3 * p] > xmax) continue;
+      err = std::max(err, std::fabs(f[p * nc + comp] - val) / std::max(std::fabs(val), 1e-300));
+      ++cnt;
+    }
+    const bool ok = cnt > 0 && err <= tol;
+    std::printf("%s[%d] on x in [%g, %g] (%d particles): max rel dev from %g = %.3e (tol %.1e) %s\n", k.c_str(), comp, xmin, xmax, cnt, val, err,
+                tol, ok ? "ok" : "FAIL");
+    fail |= !ok;
+  } else if (mode == "unchanged" && argc == 9) {
+    spmhd::io::SnapshotData a, b;
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[3], &b));
+    const std::string k = argv[4];
+    const int comp = std::atoi(argv[5]), nc = a.ncomp[k];
+    const double xmin = std::atof(argv[6]), xmax = std::atof(argv[7]), tol = std::atof(argv[8]);
+    const auto &fa = a.fields[k], &fb = b.fields[k], &x = b.fields["x"];
+    double err = 0;
+    int cnt = 0;
+    for (PetscInt p = 0; p < b.nlocal && p < a.nlocal; ++p) {
+      if (x[3 * p] < xmin || x[3 * p] > xmax) continue;
+      const double va = fa[p * nc + comp], vb = fb[p * nc + comp];
+      err = std::max(err, std::fabs(vb - va) / std::max(std::fabs(va), 1e-300));
+      ++cnt;
+    }
+    const bool ok = cnt > 0 && err <= tol;
+    std::printf("%s[%d] on x in [%g, %g] (%d particles): max rel change %.3e (tol %.1e) %s\n", k.c_str(), comp, xmin, xmax, cnt, err, tol,
+                ok ? "ok" : "FAIL");
+    fail |= !ok;
+  } else if (mode == "maxabs" && argc == 5) {
+    spmhd::io::SnapshotData a;
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
+    const std::string k = argv[3];
+    const int comp = std::atoi(argv[4]), nc = a.ncomp[k];
+    double mx = 0;
+    for (PetscInt p = 0; p < a.nlocal; ++p) mx = std::max(mx, std::fabs(a.fields[k][p * nc + comp]));
+    std::printf("%.9e\n", mx);
   } else {
     std::fprintf(stderr, "usage: snapcmp diff A.h5 B.h5 FIELDS TOL | snapcmp const A.h5 FIELD VALUE TOL\n");
     fail = 2;
