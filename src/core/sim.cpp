@@ -136,7 +136,7 @@ PetscErrorCode Sim::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscCall(nl_.Build((int)par_.dim, nown, lp_.nloc, lp_.S.data(), nvar, hbuf_.data(), R * (1 + par_.skin), grid_lo_.data(), dacell));
       PetscCall(PetscLogEventEnd(ev.neighbours, 0, 0, 0, 0));
       PetscCall(PetscLogEventBegin(ev.density, 0, 0, 0, 0));
-      PetscCall(DensityPass(par_, nl_, par_.skin, lp_, &dres));
+      PetscCall(DensityPass(par_, lay_, nl_, par_.skin, lp_, &dres));
       PetscCall(PetscLogEventEnd(ev.density, 0, 0, 0, 0));
       PetscInt64 loc = dres.n_outgrown;
       PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
@@ -164,14 +164,10 @@ PetscErrorCode Sim::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
   if (par_.mhd.on) {
-    // B and psi of ghosts (b_over_rho needs their rho), the cleaning speed, the resistivity switch.
+    // B and psi of ghosts (b_over_rho needs their rho) and the cleaning speed.
     PetscCall(MhdCleaningSpeed(comm_, par_, lp_));
     lp_.sigma_clean = MhdCleanSigma(par_);
     MhdFillFields(par_, lay_, 0, lp_.nloc, lp_);
-    if (par_.mhd.ar == ArSwitch::TP13) {
-      PetscCall(MhdResistivitySwitch(par_, nl_, lp_));
-      PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
-    }
   }
   if (!for_output) {
     for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);

@@ -90,26 +90,6 @@ void GradB(const Params &par, const NeighbourList &nl, const LocalParticles &lp,
 
 }  // namespace
 
-PetscErrorCode MhdResistivitySwitch(const Params &par, const NeighbourList &nl, LocalParticles &lp) {
-  PetscFunctionBegin;
-  kernels::Dispatch(par.kernel, [&](auto kern) {
-    using K = decltype(kern);
-    for (PetscInt i = 0; i < lp.nown; ++i) {
-      PetscReal g[3][3];
-      GradB<K>(par, nl, lp, i, g);
-      PetscReal g2 = 0;
-      for (int k = 0; k < 3; ++k)
-        for (int l = 0; l < 3; ++l) g2 += g[k][l] * g[k][l];
-      const PetscReal *B = lp.Bv(i);
-      const PetscReal Bmag = std::sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]);
-      const PetscReal a = Bmag > 0 ? lp.Q(i, qH) * std::sqrt(g2) / Bmag : par.mhd.ar_alpha;
-      lp.Q(i, qAlphaB) = std::min(a, par.mhd.ar_alpha);
-    }
-    return 0;
-  });
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode MhdDivCurlB(const Params &par, const NeighbourList &nl, const LocalParticles &lp, PetscReal *divB,
                            PetscReal *curlB) {
   PetscFunctionBegin;

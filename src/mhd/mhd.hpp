@@ -1,6 +1,7 @@
 // Ideal SPMHD units outside the force loop: packed-state slots, B and psi on owned + ghost
-// particles, the Tricco & Price (2013) resistivity switch, div B / curl B estimates, kernel
-// smoothing of B, and the magnetic and cleaning energies. The pair terms are in mhd/pair_terms.hpp.
+// particles, fast signal speeds, the cleaning speed, div B / curl B estimates and kernel smoothing
+// of B. The MHD pair terms live in the force pass (sph/force.cpp); the Tricco & Price (2013)
+// resistivity switch is computed in the density pass (sph/density.cpp).
 #pragma once
 #include "sph/local.hpp"
 
@@ -13,8 +14,6 @@ void MhdRegisterSlots(const Params &par, StateLayout *lay);
 void MhdFillFields(const Params &par, const StateLayout &lay, PetscInt begin, PetscInt end, LocalParticles &lp);
 // Fast magnetosonic speed sqrt(c^2 + B^2/(mu0 rho)) into qVsig for owned particles.
 void MhdSignalSpeeds(const Params &par, LocalParticles &lp);
-// alpha_B = min(h |grad B| / |B|, ar_alpha) (Tricco & Price 2013, eq. 19) into qAlphaB of owned particles.
-PetscErrorCode MhdResistivitySwitch(const Params &par, const NeighbourList &nl, LocalParticles &lp);
 // div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad_i W_ij(h_i), curl B likewise (owned).
 PetscErrorCode MhdDivCurlB(const Params &par, const NeighbourList &nl, const LocalParticles &lp, PetscReal *divB,
                            PetscReal *curlB);

@@ -1,8 +1,10 @@
 // Circularly polarised Alfven wave (Toth 2000, J. Comput. Phys. 161, 605; Price et al. 2018,
 // PASA 35, e031, sec. 5.6.1): rho 1, P 0.1, B_par 1, v_perp = B_perp = 0.1 sin(2 pi x_par),
-// v_z = B_z = 0.1 cos(2 pi x_par), gamma 5/3, wave vector at -alfven_angle to the x axis in the
-// periodic box [0, 1/cos] x [0, 1/sin] (one wavelength along x_par). v = +B_perp: the wave
-// travels in -x_par at v_A = 1, period 1. -dim 3 adds -nz periodic layers in z.
+// v_z = B_z = 0.1 cos(2 pi x_par), gamma 5/3, x_par = x cos th + y sin th with th given by
+// -alfven_angle (degrees), perp direction (-sin th, cos th), in the periodic box
+// [0, 1/cos th] x [0, 1/sin th] (one wavelength along x_par). v = +B_perp (Toth's convention):
+// the wave travels in -x_par at v_A = 1, period 1. A square-as-possible cubic lattice (nx along x,
+// ny = round(nx Ly/Lx)); -dim 3 adds -nz periodic layers in z.
 #include <cmath>
 
 #include "setups/setups.hpp"
@@ -58,29 +60,10 @@ PetscErrorCode SetupAlfvenWave(SetupContext *sc) {
   const PetscInt ny = std::max<PetscInt>(1, (PetscInt)std::lround(Ly / dx));
   const PetscInt n[3] = {nx, ny, nz};
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {Lx, Ly, nz * dx};
-  std::vector<PetscReal> x;
-  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, PETSC_FALSE, &x));
-  const PetscInt64 N = (PetscInt64)(x.size() / 3);
-  PetscInt64 b, e;
-  EvenSplit(sc->comm, N, &b, &e);
-  PetscReal vol = 1;
-  for (int d = 0; d < dim; ++d) vol *= hi[d] - lo[d];
-  const PetscReal m = kRho * vol / (PetscReal)N;
-  const PetscReal h = sc->par->hfact * std::pow(m / kRho, 1.0 / dim), u = kP / ((gamma - 1) * kRho);
-  for (PetscInt64 p = b; p < e; ++p) {
-    PetscReal B[3], v[3];
-    AlfvenState(theta, 0, &x[3 * p], B, v);
-    ic.Push(&x[3 * p], v, u, m, h, 0, B);
-  }
-  ic.id_offset = b;
-  ic.dom.dim = dim;
-  for (int d = 0; d < 3; ++d) {
-    ic.dom.lo[d] = lo[d];
-    ic.dom.hi[d] = d < dim ? hi[d] : 1.0;
-    ic.dom.periodic[d] = PETSC_TRUE;
-  }
-  ic.grid_lo = ic.dom.lo;
-  ic.grid_hi = ic.dom.hi;
+  PetscCall(PeriodicBoxBuild(sc, n, lo, hi, kRho, gamma, [theta](const PetscReal x[3], PetscReal v[3], PetscReal *P, PetscReal B[3]) {
+    AlfvenState(theta, 0, x, B, v);
+    *P = kP;
+  }));
   PetscFunctionReturn(0);
 }
 

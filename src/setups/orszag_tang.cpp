@@ -30,29 +30,15 @@ PetscErrorCode SetupOrszagTang(SetupContext *sc) {
   PetscCheck(dim == 2 || nz > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nz must be positive (got %" PetscInt_FMT ")", nz);
   const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;
   const PetscReal rho = 25.0 / (36.0 * PETSC_PI), P = 5.0 / (12.0 * PETSC_PI), B0 = 1.0 / std::sqrt(4 * PETSC_PI);
-  const PetscReal dx = 1.0 / (PetscReal)nx;
   const PetscInt n[3] = {nx, nx, nz};
-  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1, 1, nz * dx};
-  std::vector<PetscReal> x;
-  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, PETSC_FALSE, &x));
-  const PetscInt64 N = (PetscInt64)(x.size() / 3);
-  PetscInt64 b, e;
-  EvenSplit(sc->comm, N, &b, &e);
-  const PetscReal m = rho * (dim == 3 ? hi[2] : 1.0) / (PetscReal)N;
-  const PetscReal h = sc->par->hfact * std::pow(m / rho, 1.0 / dim), u = P / ((gamma - 1) * rho);
-  for (PetscInt64 p = b; p < e; ++p) {
-    const PetscReal *xp = &x[3 * p];
-    const PetscReal v[3] = {-std::sin(2 * PETSC_PI * xp[1]), std::sin(2 * PETSC_PI * xp[0]), 0};
-    const PetscReal B[3] = {-B0 * std::sin(2 * PETSC_PI * xp[1]), B0 * std::sin(4 * PETSC_PI * xp[0]), 0};
-    ic.Push(xp, v, u, m, h, 0, B);
-  }
-  ic.id_offset = b;
-  ic.dom.dim = dim;
-  ic.dom.lo = {0, 0, 0};
-  ic.dom.hi = {1, 1, dim == 3 ? hi[2] : 1.0};
-  ic.dom.periodic = {PETSC_TRUE, PETSC_TRUE, PETSC_TRUE};
-  ic.grid_lo = ic.dom.lo;
-  ic.grid_hi = ic.dom.hi;
+  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1, 1, nz / (PetscReal)nx};
+  PetscCall(PeriodicBoxBuild(sc, n, lo, hi, rho, gamma, [=](const PetscReal x[3], PetscReal v[3], PetscReal *p, PetscReal B[3]) {
+    v[0] = -std::sin(2 * PETSC_PI * x[1]);
+    v[1] = std::sin(2 * PETSC_PI * x[0]);
+    B[0] = -B0 * std::sin(2 * PETSC_PI * x[1]);
+    B[1] = B0 * std::sin(4 * PETSC_PI * x[0]);
+    *p = P;
+  }));
   PetscFunctionReturn(0);
 }
 

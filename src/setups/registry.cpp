@@ -7,6 +7,15 @@ namespace spmhd {
 PetscErrorCode SetupSod(SetupContext *);
 PetscErrorCode SetupKelvinHelmholtz(SetupContext *);
 PetscErrorCode SetupLattice(SetupContext *);
+PetscErrorCode SetupBrioWu(SetupContext *);
+PetscErrorCode SetupRyuJones2A(SetupContext *);
+PetscErrorCode SetupAlfvenWave(SetupContext *);
+PetscErrorCode SetupOrszagTang(SetupContext *);
+PetscErrorCode SetupMHDRotor(SetupContext *);
+PetscErrorCode SetupCurrentLoop(SetupContext *);
+PetscErrorCode SetupDivBAdvection(SetupContext *);
+PetscErrorCode SetupMHDBlast(SetupContext *);
+PetscErrorCode SetupMagnetisedKH(SetupContext *);
 
 namespace {
 PetscFunctionList g_setups = nullptr;
@@ -17,7 +26,18 @@ PetscErrorCode SetupRegisterAll() {
   PetscFunctionBegin;
   if (g_setups) PetscFunctionReturn(0);
   const std::pair<const char *, SetupFn> list[] = {
-      {"sod", SetupSod}, {"kelvin_helmholtz", SetupKelvinHelmholtz}, {"lattice", SetupLattice}};
+      {"sod", SetupSod},
+      {"kelvin_helmholtz", SetupKelvinHelmholtz},
+      {"lattice", SetupLattice},
+      {"brio_wu", SetupBrioWu},
+      {"ryu_jones_2a", SetupRyuJones2A},
+      {"alfven_wave", SetupAlfvenWave},
+      {"orszag_tang", SetupOrszagTang},
+      {"mhd_rotor", SetupMHDRotor},
+      {"current_loop", SetupCurrentLoop},
+      {"divb_advection", SetupDivBAdvection},
+      {"mhd_blast", SetupMHDBlast},
+      {"magnetised_kh", SetupMagnetisedKH}};
   for (const auto &s : list) {
     PetscCall(PetscFunctionListAdd(&g_setups, s.first, s.second));
     g_all.push_back(s.second);

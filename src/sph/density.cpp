@@ -40,12 +40,14 @@ inline DensitySums<K> Sums(const LocalParticles &lp, const NeighbourList &nl, Pe
 }
 
 template <class K>
-PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscReal skin, LocalParticles &lp,
+PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, PetscReal skin, LocalParticles &lp,
                             DensityResult *res) {
   PetscFunctionBegin;
   const int dim = (int)par.dim;
   const PetscReal sigma = K::sigma(dim);
   const PetscReal hf = par.hfact;
+  const bool tp13 = par.mhd.on && par.mhd.ar == ArSwitch::TP13;
+  const PetscInt iB = lay.iB;
   const std::vector<PetscReal> &hb = nl.BuildH();
   DensityResult r;
   for (PetscInt i = 0; i < lp.nown; ++i) {
@@ -109,7 +111,8 @@ PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscRea
     // div v_i = -(1/(Omega_i rho_i)) sum_j m_j v_ij . grad_i W_ij(h_i); curl v likewise with x.
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
     const PetscReal hinv = 1.0 / h, fac = sigma * IntPow(hinv, dim + 1), r2max = K::radius * K::radius * h * h;
-    PetscReal divv = 0, curl[3] = {0, 0, 0};
+    PetscReal divv = 0, curl[3] = {0, 0, 0}, gb[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    const PetscReal *bi = tp13 ? xi + iB : nullptr;
     const PetscInt *nb = nl.Data();
     for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
       const PetscInt j = nb[k];
@@ -125,10 +128,25 @@ PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscRea
       curl[0] += g * (dv[1] * dx[2] - dv[2] * dx[1]);
       curl[1] += g * (dv[2] * dx[0] - dv[0] * dx[2]);
       curl[2] += g * (dv[0] * dx[1] - dv[1] * dx[0]);
+      if (tp13) {
+        const PetscReal *bj = xj + iB;
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c) gb[a][c] += g * dx[a] * (bi[c] - bj[c]);
+      }
     }
     const PetscReal norm = 1.0 / (lp.Q(i, qOmega) * rho);
     lp.Q(i, qDivv) = -divv * norm;
     lp.curlv[i] = std::sqrt(curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]) * norm;
+    if (tp13) {
+      // Tricco & Price 2013 switch alpha_B = min(h |grad B|/|B|, alpha_max) from the integrated field
+      // b (B, or B/rho whose h|grad b|/|b| equals the B ratio up to the density-gradient term).
+      PetscReal g2 = 0;
+      for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c) g2 += gb[a][c] * gb[a][c];
+      const PetscReal bmag = std::sqrt(bi[0] * bi[0] + bi[1] * bi[1] + bi[2] * bi[2]);
+      const PetscReal ratio = bmag > 0 ? h * std::sqrt(g2) * norm / bmag : par.mhd.ar_alpha;
+      lp.Q(i, qAlphaB) = std::min(ratio, par.mhd.ar_alpha);
+    }
   }
   *res = r;
   PetscFunctionReturn(0);
@@ -136,11 +154,11 @@ PetscErrorCode DensityPassT(const Params &par, const NeighbourList &nl, PetscRea
 
 }  // namespace
 
-PetscErrorCode DensityPass(const Params &par, const NeighbourList &nl, PetscReal skin, LocalParticles &lp,
+PetscErrorCode DensityPass(const Params &par, const StateLayout &lay, const NeighbourList &nl, PetscReal skin, LocalParticles &lp,
                            DensityResult *res) {
   PetscFunctionBegin;
   if ((PetscInt)lp.curlv.size() < lp.nown) lp.curlv.resize(lp.nown);
-  PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return DensityPassT<decltype(k)>(par, nl, skin, lp, res); }));
+  PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return DensityPassT<decltype(k)>(par, lay, nl, skin, lp, res); }));
   PetscFunctionReturn(0);
 }
 

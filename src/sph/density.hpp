@@ -1,7 +1,8 @@
 // Density and smoothing length: rho_i = sum_j m_j W(r_ij, h_i) with h_i = hfact (m_i/rho_i)^(1/dim),
 // solved per particle by Newton-Raphson to a relative tolerance (bisection when Newton fails),
 // the grad-h term Omega_i = 1 + h_i/(dim rho_i) sum_j m_j dW_ij/dh_i, and div v, |curl v|
-// (Price 2012, J. Comput. Phys. 231, 759, sec. 3.2-3.4).
+// (Price 2012, J. Comput. Phys. 231, 759, sec. 3.2-3.4); with -mhd_ar tp13 also the resistivity switch
+// alpha_B = h |grad B|/|B| from the same pair loop.
 #pragma once
 #include "sph/local.hpp"
 
@@ -15,7 +16,7 @@ struct DensityResult {
 
 // Updates q[qH], q[qRho], q[qOmega], q[qDivv] and curlv of owned particles in place.
 // `skin`: the list holds pairs within radius*(1+skin)*max(h_build); an h beyond that is outgrown.
-PetscErrorCode DensityPass(const Params &par, const NeighbourList &nl, PetscReal skin, LocalParticles &lp,
+PetscErrorCode DensityPass(const Params &par, const StateLayout &lay, const NeighbourList &nl, PetscReal skin, LocalParticles &lp,
                            DensityResult *res);
 
 }  // namespace spmhd

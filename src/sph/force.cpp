@@ -36,7 +36,10 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   for (PetscInt i = 0; i < lp.nown; ++i) {
     PetscReal *Fi = rates + i * nvar;
     for (PetscInt k = 0; k < nvar; ++k) Fi[k] = 0;
-    if (lp.Q(i, qFlag) != 0) continue;  // fixed boundary particle
+    if (lp.Q(i, qFlag) != 0) {  // boundary particle: moves with its fixed velocity, nothing else changes
+      for (int d = 0; d < dim; ++d) Fi[lay.ix + d] = lp.X(i)[3 + d];
+      continue;
+    }
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
     const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP), vfi = lp.Q(i, qVsig);
     const PetscReal alphai = lp.Q(i, qAlpha), ui = adiabatic ? xi[iu] : 0;
