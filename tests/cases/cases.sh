@@ -270,6 +270,19 @@ brio_wu)
     $CMP unchanged $S0 $S $1 $2 0.45 0.49 1e-3 || fail=1
   done
   ;;
+mhd_smooth_mu0)
+  # -mhd_smooth_every: kernel-averaging B every step lowers the div B error of the div B advection
+  # problem (no cleaning, t = 0.3) by more than 20% and removes magnetic energy.
+  # -mhd_mu0: B -> B sqrt(mu0) with mu0 = 2 gives the same motion (x, v after 5 steps to 1e-12).
+  for sm in 0 1; do
+    run $BIN -setup divb_advection -nx 48 -mhd_cleaning none -mhd_smooth_every $sm -t_final 0.3 -output_dir $W/s$sm -quiet
+  done
+  check "div B error ratio smoothed/unsmoothed" $(awk -F, 'FNR==1{next} {v[FILENAME]=$11} END{print v[ARGV[2]]/v[ARGV[1]]}' $W/s0/diagnostics.csv $W/s1/diagnostics.csv) "<" 0.8
+  check "E_mag ratio smoothed/unsmoothed" $(awk -F, 'FNR==1{next} {v[FILENAME]=$6} END{print v[ARGV[2]]/v[ARGV[1]]}' $W/s0/diagnostics.csv $W/s1/diagnostics.csv) "<" 1
+  run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.3 -lattice_v0 0.1 -max_steps 5 -t_final 1 -output_dir $W/m1 -quiet
+  run $BIN -setup lattice -dim 2 -nx 32 -lattice_B0 0.42426406871192851 -lattice_v0 0.1 -mhd_mu0 2 -max_steps 5 -t_final 1 -output_dir $W/m2 -quiet
+  $CMP diff $W/m1/snap_00001.h5 $W/m2/snap_00001.h5 x,v,rho,u,divB_err 1e-12 || fail=1
+  ;;
 *) echo "unknown test $T"; exit 2;;
 esac
 [ $fail = 0 ] && echo "PASS $T" || echo "FAILED $T"
