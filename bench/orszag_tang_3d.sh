@@ -13,7 +13,7 @@ for nx in $NXS; do
   extra="-max_steps 8"; [ -n "$TF" ] && extra="-t_final $TF"
   /usr/bin/time -f %e -o "$W/wall" mpiexec --allow-run-as-root --oversubscribe -n $NP "$B/bin/spmhd" \
     -options_file "$here/options/orszag_tang.opts" -dim 3 -nx $nx -nz 6 -sph_kernel m4 -sph_hfact 1.2 \
-    -output_dt 0 $extra -output_dir "$W/o" -quiet -log_view > "$W/log" 2>&1
+    -output_dt 0 -diag_every 10 $extra -output_dir "$W/o" -quiet -log_view > "$W/log" 2>&1
   awk -v N=$N -v np=$NP -v wall=$(cat "$W/wall") '
     /^SpmhdRHS / { if ($2 >= c) { c=$2; t=$4 } }
     /^spmhd: done/ { steps=$3; tend=$NF }

@@ -22,12 +22,14 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     }
     hmax = std::max(hmax, h[p]);
   }
-  // Bins: k DMDA cells per axis, k a multiple of 1/4 with k * cell >= radius * hmax, aligned with
-  // the DMDA grid (quarter-cell lattice), so every listed pair lies in adjacent bins.
+  // Bins: k DMDA cells per axis, k a multiple of 1/4 with k * cell >= radius * hmax / kSub, aligned
+  // with the DMDA grid (quarter-cell lattice), so every listed pair lies within kSub bins.
   const PetscReal reachlen = std::max(radius * hmax, PETSC_SMALL);
   PetscReal bin[3] = {1, 1, 1}, blo[3] = {0, 0, 0};
   PetscInt nc[3] = {1, 1, 1};
-  for (int d = 0; d < dim; ++d) bin[d] = 0.25 * dacell[d] * std::ceil(4.0 * reachlen / dacell[d] * (1 - 1e-12));
+  // Bins of half the reach, searched +-2 deep: 42% fewer candidate pairs than reach-sized bins in 3D.
+  constexpr int kSub = 2;
+  for (int d = 0; d < dim; ++d) bin[d] = 0.25 * dacell[d] * std::ceil(4.0 * reachlen / (kSub * dacell[d]) * (1 - 1e-12));
   for (;;) {
     for (int d = 0; d < dim; ++d) {
       blo[d] = origin[d] + std::floor((lo[d] - origin[d]) / bin[d]) * bin[d];
@@ -59,7 +61,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
   // Search radius per pair: radius * max(h_i, h_j); cells are large enough for hmax.
-  const PetscInt reach[3] = {1, dim > 1 ? 1 : 0, dim > 2 ? 1 : 0};
+  const PetscInt reach[3] = {kSub, dim > 1 ? kSub : 0, dim > 2 ? kSub : 0};
   start_.assign(nown + 1, 0);
   nbr_.clear();
   nbr_.reserve((size_t)nown * (dim == 3 ? 80 : dim == 2 ? 30 : 8));
@@ -75,7 +77,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
       for (PetscInt dy = -reach[1]; dy <= reach[1]; ++dy) {
         const PetscInt cy = c[1] + dy;
         if (cy < 0 || cy >= nc[1]) continue;
-        for (PetscInt dx = -1; dx <= 1; ++dx) {
+        for (PetscInt dx = -kSub; dx <= kSub; ++dx) {
           const PetscInt cx = c[0] + dx;
           if (cx < 0 || cx >= nc[0]) continue;
           const PetscInt cc = cx + nc[0] * (cy + nc[1] * cz);
