@@ -176,19 +176,35 @@ PetscErrorCode ParticleStore::WrapAndAssign() {
   PetscFunctionReturn(0);
 }
 
-// Permute every swarm field so that local particles are in ascending global id.
-PetscErrorCode ParticleStore::SortById() {
+// Permute every swarm field so that local particles are ordered by DMDA cell, then by global id:
+// neighbours sit close in memory (cache locality of the pair loops) and the order is a
+// deterministic function of the state, so runs and restarts reproduce to the last bit.
+PetscErrorCode ParticleStore::SortByCell() {
   PetscFunctionBegin;
   PetscInt n;
   PetscCall(DMSwarmGetLocalSize(swarm, &n));
   SwarmField<PetscInt64> gf;
+  SwarmField<PetscReal> sf;
   PetscCall(gf.Get(swarm, kGid));
+  PetscCall(sf.Get(swarm, kState));
   const PetscInt64 *g = gf.data();
+  std::vector<std::pair<PetscInt64, PetscInt64>> key(n);
+  for (PetscInt p = 0; p < n; ++p) {
+    PetscInt64 c = 0;
+    for (int d = dom_.dim - 1; d >= 0; --d) {
+      PetscInt cd = (PetscInt)std::floor((sf[p * nvar + d] - glo_[d]) / dx_[d]);
+      cd = std::min(std::max<PetscInt>(cd, 0), M_[d] - 1);
+      c = c * M_[d] + cd;
+    }
+    key[p] = {c, g[p]};
+  }
+  PetscCall(sf.Restore());
+  PetscCall(gf.Restore());
   std::vector<PetscInt> perm(n);
   std::iota(perm.begin(), perm.end(), 0);
-  bool sorted = std::is_sorted(g, g + n);
-  if (!sorted) std::sort(perm.begin(), perm.end(), [g](PetscInt a, PetscInt b) { return g[a] < g[b]; });
-  PetscCall(gf.Restore());
+  auto less = [&key](PetscInt a, PetscInt b) { return key[a] < key[b]; };
+  const bool sorted = std::is_sorted(perm.begin(), perm.end(), less);
+  if (!sorted) std::sort(perm.begin(), perm.end(), less);
   if (sorted) PetscFunctionReturn(0);
   const char *names[] = {kState, kGid, kMass, kFlag, kAux, kRate};
   std::vector<char> tmp;
@@ -219,7 +235,7 @@ PetscErrorCode ParticleStore::Migrate(PetscBool *sizes_changed) {
   if (nglobal_ == 0) nglobal_ = nglob;
   PetscCheck(nglob == nglobal_, comm_, PETSC_ERR_PLIB, "particle migration lost particles: %" PetscInt64_FMT " of %" PetscInt64_FMT " remain",
              nglob, nglobal_);
-  PetscCall(SortById());
+  PetscCall(SortByCell());
   if (sizes_changed) {
     PetscMPIInt local = nbefore != nafter, any = 0;
     PetscCallMPI(MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_LOR, comm_));

@@ -2,7 +2,7 @@
 // than the kernel support at the largest initial h) carry the domain decomposition: a rank owns
 // the particles inside its block of cells. Migration wraps periodic coordinates itself (3.18's
 // DMSwarmMigrate does not), writes the destination rank, migrates, checks the global count and
-// sorts each rank's particles by global id so that every run is reproducible to the last bit.
+// sorts each rank's particles by (cell, global id) for locality and bit-reproducible runs.
 #pragma once
 #include <petscdmda.h>
 #include <petscdmswarm.h>
@@ -97,7 +97,7 @@ class ParticleStore {
   std::array<std::vector<PetscInt>, 3> cell_to_proc_, proc_start_;
   PetscInt64 nglobal_ = 0;
   PetscErrorCode WrapAndAssign();
-  PetscErrorCode SortById();
+  PetscErrorCode SortByCell();
 };
 
 }  // namespace spmhd
