@@ -42,13 +42,7 @@ PetscErrorCode SetupAlfvenWave(SetupContext *sc) {
   PetscCall(PetscOptionsInt("-nz", "Particle layers along z (3D), at the x spacing", "", nz, &nz, nullptr));
   PetscCall(PetscOptionsReal("-alfven_angle", "Angle of the wave vector to the x axis, degrees (0 < angle < 90)", "", angle, &angle, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 5.0 / 3.0;
-  ic.t_final = 1.0;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 2;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 5.0 / 3.0, 1.0, PETSC_TRUE, 2)) PetscFunctionReturn(0);
   const int dim = (int)sc->par->dim;
   PetscCheck(dim == 2 || dim == 3, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-setup alfven_wave supports -dim 2 and -dim 3 (got %d)", dim);
   PetscCheck(nx > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nx must be positive (got %" PetscInt_FMT ")", nx);

@@ -18,13 +18,7 @@ PetscErrorCode SetupCurrentLoop(SetupContext *sc) {
   PetscCall(PetscOptionsReal("-loop_A0", "Vector potential amplitude A0 (the field strength in the loop)", "", A0, &A0, nullptr));
   PetscCall(PetscOptionsReal("-loop_R", "Loop radius R", "", R, &R, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 5.0 / 3.0;
-  ic.t_final = 2.0;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 2;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 5.0 / 3.0, 2.0, PETSC_TRUE, 2)) PetscFunctionReturn(0);
   PetscCheck(sc->par->dim == 2, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-setup current_loop needs -dim 2");
   PetscCheck(nx > 0 && nx % 2 == 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nx must be positive and even (got %" PetscInt_FMT ")", nx);
   PetscCheck(R > 0 && R <= 0.5, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-loop_R must lie in (0, 0.5] (got %g)", (double)R);

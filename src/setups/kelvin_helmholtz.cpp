@@ -76,37 +76,24 @@ PetscErrorCode KHBuild(SetupContext *sc, const char *setup, const KHParams &k, P
 
 PetscErrorCode SetupKelvinHelmholtz(SetupContext *sc) {
   PetscFunctionBegin;
-  InitialConditions &ic = *sc->ic;
   KHParams k;
   PetscOptionsBegin(sc->comm, sc->prefix, "Kelvin-Helmholtz setup (-setup kelvin_helmholtz)", "Setup");
   PetscCall(KHOptions(PetscOptionsObject, &k));
   PetscOptionsEnd();
-  ic.gamma = 5.0 / 3.0;
-  ic.t_final = 1.0;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 2;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 5.0 / 3.0, 1.0, PETSC_FALSE, 2)) PetscFunctionReturn(0);
   PetscCall(KHBuild(sc, "kelvin_helmholtz", k, PETSC_FALSE, 0));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode SetupMagnetisedKH(SetupContext *sc) {
   PetscFunctionBegin;
-  InitialConditions &ic = *sc->ic;
   KHParams k;
   PetscReal beta = 1000;
   PetscOptionsBegin(sc->comm, sc->prefix, "Magnetised Kelvin-Helmholtz setup (-setup magnetised_kh)", "Setup");
   PetscCall(KHOptions(PetscOptionsObject, &k));
   PetscCall(PetscOptionsReal("-mkh_beta", "Plasma beta 2P/B^2 of the uniform B_x", "", beta, &beta, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 5.0 / 3.0;
-  ic.t_final = 1.0;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 2;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 5.0 / 3.0, 1.0, PETSC_TRUE, 2)) PetscFunctionReturn(0);
   PetscCheck(beta > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-mkh_beta must be positive (got %g)", (double)beta);
   PetscCall(KHBuild(sc, "magnetised_kh", k, PETSC_TRUE, std::sqrt(2 * k.P0 / beta)));
   PetscFunctionReturn(0);

@@ -14,13 +14,7 @@ PetscErrorCode SetupMHDBlast(SetupContext *sc) {
   PetscOptionsBegin(sc->comm, sc->prefix, "MHD blast wave setup (-setup mhd_blast)", "Setup");
   PetscCall(PetscOptionsInt("-nx", "Particles along x and y", "", nx, &nx, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 5.0 / 3.0;
-  ic.t_final = 0.2;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 2;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 5.0 / 3.0, 0.2, PETSC_TRUE, 2)) PetscFunctionReturn(0);
   PetscCheck(sc->par->dim == 2, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-setup mhd_blast needs -dim 2");
   PetscCheck(nx > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nx must be positive (got %" PetscInt_FMT ")", nx);
   const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;

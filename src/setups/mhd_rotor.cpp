@@ -16,13 +16,7 @@ PetscErrorCode SetupMHDRotor(SetupContext *sc) {
   PetscOptionsBegin(sc->comm, sc->prefix, "MHD rotor setup (-setup mhd_rotor)", "Setup");
   PetscCall(PetscOptionsInt("-nx", "Particles along x and y in the outer (rho 1) lattice", "", nx, &nx, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 1.4;
-  ic.t_final = 0.15;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 2;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 1.4, 0.15, PETSC_TRUE, 2)) PetscFunctionReturn(0);
   PetscCheck(sc->par->dim == 2, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-setup mhd_rotor needs -dim 2");
   PetscCheck(nx > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nx must be positive (got %" PetscInt_FMT ")", nx);
   const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;

@@ -16,13 +16,7 @@ PetscErrorCode SetupBrioWu(SetupContext *sc) {
   PetscCall(PetscOptionsInt("-nx", "Particles along x in the left half", "", nx, &nx, nullptr));
   PetscCall(PetscOptionsInt("-ny", "Particles along y and z in the left state (3D; even)", "", ny, &ny, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 2.0;
-  ic.t_final = 0.1;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 1;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 2.0, 0.1, PETSC_TRUE, 1)) PetscFunctionReturn(0);
   const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;
   const TubeState L = {1.0, 1.0, {0, 0, 0}, {0.75, 1.0, 0}}, R = {0.125, 0.1, {0, 0, 0}, {0.75, -1.0, 0}};
   PetscCall(ShockTubeBuild(sc, "brio_wu", nx, ny, L, R, gamma, PETSC_TRUE));
@@ -39,13 +33,7 @@ PetscErrorCode SetupRyuJones2A(SetupContext *sc) {
   PetscCall(PetscOptionsInt("-nx", "Particles along x in the left half", "", nx, &nx, nullptr));
   PetscCall(PetscOptionsInt("-ny", "Particles along y and z in the left state (3D; even)", "", ny, &ny, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 5.0 / 3.0;
-  ic.t_final = 0.2;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 1;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 5.0 / 3.0, 0.2, PETSC_TRUE, 1)) PetscFunctionReturn(0);
   const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;
   const PetscReal s = 1.0 / std::sqrt(4 * PETSC_PI);
   const TubeState L = {1.08, 0.95, {1.2, 0.01, 0.5}, {2 * s, 3.6 * s, 2 * s}}, R = {1.0, 1.0, {0, 0, 0}, {2 * s, 4 * s, 2 * s}};

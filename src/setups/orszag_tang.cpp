@@ -17,13 +17,7 @@ PetscErrorCode SetupOrszagTang(SetupContext *sc) {
   PetscCall(PetscOptionsInt("-nx", "Particles along x and y", "", nx, &nx, nullptr));
   PetscCall(PetscOptionsInt("-nz", "Particle layers along z (3D slab), at the x spacing", "", nz, &nz, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 5.0 / 3.0;
-  ic.t_final = 0.5;
-  ic.mhd = PETSC_TRUE;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 2;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 5.0 / 3.0, 0.5, PETSC_TRUE, 2)) PetscFunctionReturn(0);
   const int dim = (int)sc->par->dim;
   PetscCheck(dim == 2 || dim == 3, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-setup orszag_tang supports -dim 2 and -dim 3 (got %d)", dim);
   PetscCheck(nx > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nx must be positive (got %" PetscInt_FMT ")", nx);

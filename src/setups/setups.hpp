@@ -29,6 +29,16 @@ const std::vector<SetupFn> &SetupAll();
 PetscErrorCode SetupFinalize();
 
 // Helpers shared by the setups.
+// Records the setup's gamma, t_final and whether it has a field; in the Defaults phase also sets
+// the default dimension (unless -dim was given) and returns true (the setup then returns).
+inline bool SetupDefaults(SetupContext *sc, PetscReal gamma, PetscReal t_final, PetscBool mhd, PetscInt dim) {
+  sc->ic->gamma = gamma;
+  sc->ic->t_final = t_final;
+  sc->ic->mhd = mhd;
+  if (sc->phase != SetupContext::Phase::Defaults) return false;
+  if (!sc->dim_set) sc->par->dim = dim;
+  return true;
+}
 // Cubic (or, with close_packed, hexagonal/fcc-like staggered) lattice of n[d] points filling
 // [lo, hi) along the first dim axes; calls add(x) for each point owned by this rank's slice.
 PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],

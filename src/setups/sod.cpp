@@ -74,12 +74,7 @@ PetscErrorCode SetupSod(SetupContext *sc) {
   PetscCall(PetscOptionsReal("-sod_P_left", "Left pressure", "", PL, &PL, nullptr));
   PetscCall(PetscOptionsReal("-sod_P_right", "Right pressure", "", PR, &PR, nullptr));
   PetscOptionsEnd();
-  ic.gamma = 1.4;
-  ic.t_final = 0.2;
-  if (sc->phase == SetupContext::Phase::Defaults) {
-    if (!sc->dim_set) sc->par->dim = 1;
-    PetscFunctionReturn(0);
-  }
+  if (SetupDefaults(sc, 1.4, 0.2, PETSC_FALSE, 1)) PetscFunctionReturn(0);
   PetscCheck(rhoL > 0 && rhoR > 0 && PL > 0 && PR > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "Sod states must have positive density and pressure");
   const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;
   const TubeState L = {rhoL, PL, {0, 0, 0}, {0, 0, 0}}, R = {rhoR, PR, {0, 0, 0}, {0, 0, 0}};
