@@ -32,25 +32,7 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscFunctionBegin;
   PetscCall(TSLeapfrogRegister());
   PetscCall(SetupRegisterAll());
-  if (!ev.rhs) {
-    PetscClassId cid;
-    PetscCall(PetscClassIdRegister("spmhd", &cid));
-    PetscCall(PetscLogEventRegister("SpmhdRHS", cid, &ev.rhs));
-    PetscCall(PetscLogEventRegister("SpmhdHalo", cid, &ev.halo));
-    PetscCall(PetscLogEventRegister("SpmhdNeighbours", cid, &ev.neighbours));
-    PetscCall(PetscLogEventRegister("SpmhdDensity", cid, &ev.density));
-    PetscCall(PetscLogEventRegister("SpmhdForce", cid, &ev.force));
-    PetscCall(PetscLogEventRegister("SpmhdMigrate", cid, &ev.migrate));
-    PetscCall(PetscLogEventRegister("SpmhdOutput", cid, &ev.output));
-    PetscCall(PetscLogEventRegister("SpmhdResistAsm", cid, &ev.resist_assemble));
-    PetscCall(PetscLogEventRegister("SpmhdResistSolve", cid, &ev.resist_solve));
-    PetscCall(PetscLogStageRegister("SPMHD implicit", &ev.stage_resist));
-    PetscCall(PetscLogStageRegister("SPMHD neighbours", &ev.stage_neighbours));
-    PetscCall(PetscLogStageRegister("SPMHD density", &ev.stage_density));
-    PetscCall(PetscLogStageRegister("SPMHD force", &ev.stage_force));
-    PetscCall(PetscLogStageRegister("SPMHD steps", &ev.stage_step));
-    PetscCall(PetscLogStageRegister("SPMHD I/O", &ev.stage_io));
-  }
+  PetscCall(RegisterLogEvents());
   PetscBool help = PETSC_FALSE;
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
 
@@ -58,9 +40,9 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscBool set;
   // Run control and setup choice.
   PetscOptionsBegin(comm_, Prefix(), "spmhd run control", "Run");
-  PetscCall(PetscStrncpy(buf, setup_.c_str(), sizeof(buf)));
+  PetscCall(PetscStrncpy(buf, m_.setup.c_str(), sizeof(buf)));
   PetscCall(PetscOptionsFList("-setup", "Initial conditions", "", SetupList(), buf, buf, sizeof(buf), &set));
-  setup_ = buf;
+  m_.setup = buf;
   PetscCall(PetscOptionsString("-restart", "Continue from this snapshot file", "", "", buf, sizeof(buf), &set));
   if (set) ctl_.restart_file = buf;
   PetscCall(PetscStrncpy(buf, ctl_.output_dir.c_str(), sizeof(buf)));
@@ -68,6 +50,10 @@ PetscErrorCode Sim::SetFromOptions() {
   ctl_.output_dir = buf;
   PetscCall(PetscOptionsReal("-output_dt", "Time between snapshots (0: first and last only)", "", ctl_.output_dt, &ctl_.output_dt, nullptr));
   PetscCall(PetscOptionsInt("-diag_every", "Steps between rows of diagnostics.csv", "", ctl_.diag_every, &ctl_.diag_every, nullptr));
+  PetscCall(PetscOptionsBool("-diag_fresh", "diagnostics.csv rows from a density pass at the state (default: E_mag, div B from the step's last pass where it saw the same positions)", "",
+                             ctl_.diag_fresh, &ctl_.diag_fresh, nullptr));
+  PetscCall(PetscOptionsReal("-migrate_margin", "0: migrate and rebuild the halo every step (restarts from any step repeat the run bit for bit); > 0: only when a particle is this fraction of a DMDA cell outside its rank's block", "",
+                             ctl_.migrate_margin, &ctl_.migrate_margin, nullptr));
   PetscCall(PetscOptionsInt("-progress_every", "Steps between progress lines", "", ctl_.progress_every, &ctl_.progress_every, nullptr));
   PetscCall(PetscOptionsInt("-max_steps", "Stop after this many steps", "", ctl_.max_steps, &ctl_.max_steps, nullptr));
   PetscCall(PetscOptionsBool("-quiet", "Silence the progress line", "", ctl_.quiet, &ctl_.quiet, nullptr));
@@ -79,8 +65,8 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscOptionsEnd();
 
   SetupFn setup_fn;
-  PetscCall(SetupFind(setup_.c_str(), &setup_fn));
-  PetscCheck(setup_fn, comm_, PETSC_ERR_ARG_UNKNOWN_TYPE, "-setup: unknown setup '%s'", setup_.c_str());
+  PetscCall(SetupFind(m_.setup.c_str(), &setup_fn));
+  PetscCheck(setup_fn, comm_, PETSC_ERR_ARG_UNKNOWN_TYPE, "-setup: unknown setup '%s'", m_.setup.c_str());
   // Setup defaults (dim, gamma, t_final); with -help every setup lists its options.
   InitialConditions defaults;
   SetupContext sc;
@@ -235,6 +221,8 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCheck(par_.ac_alpha >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-ac_alpha must be non-negative (got %g)", (double)par_.ac_alpha);
   PetscCheck(ctl_.t_final >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-t_final must be non-negative (got %g)", (double)ctl_.t_final);
   PetscCheck(ctl_.output_dt >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-output_dt must be non-negative (got %g)", (double)ctl_.output_dt);
+  PetscCheck(ctl_.migrate_margin >= 0 && ctl_.migrate_margin <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-migrate_margin must be in [0, 1] (got %g)",
+             (double)ctl_.migrate_margin);
   PetscCheck(ctl_.diag_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-diag_every must be >= 1");
   PetscCheck(ctl_.progress_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-progress_every must be >= 1");
   PetscCheck(ctl_.fit_growth_from < 0 || mp.on, comm_, PETSC_ERR_ARG_INCOMP, "-fit_growth_from needs a magnetic field (-mhd)");
@@ -246,78 +234,12 @@ PetscErrorCode Sim::SetFromOptions() {
   ViscosityRegisterSlots(par_, &lay_);
   MhdRegisterSlots(par_, &lay_);
 
-  // The TS reads its own options (-ts_type, ...). Default: RK4 with no adaptivity (dt from CFL).
-  PetscCall(TSDestroy(&ts_));
-  PetscCall(TSCreate(comm_, &ts_));
-  PetscCall(TSSetOptionsPrefix(ts_, Prefix()));
-  PetscCall(TSSetProblemType(ts_, TS_NONLINEAR));
-  PetscCall(TSSetType(ts_, TSRK));
-  PetscCall(TSRKSetType(ts_, TSRK4));
-  PetscCall(TSSetFromOptions(ts_));
-  {
-    TSAdapt adapt;
-    PetscCall(TSGetAdapt(ts_, &adapt));
-    PetscBool user_adapt;
-    PetscCall(PetscOptionsHasName(nullptr, Prefix(), "-ts_adapt_type", &user_adapt));
-    if (!user_adapt) PetscCall(TSAdaptSetType(adapt, TSADAPTNONE));
-  }
-  PetscBool leapfrog;
-  PetscCall(PetscObjectTypeCompare((PetscObject)ts_, TSLEAPFROG, &leapfrog));
-  PetscCheck(!leapfrog || par_.kin.flow == KinematicFlow::None, comm_, PETSC_ERR_ARG_INCOMP,
-             "-kinematic_flow needs a TS that integrates dx/dt from the RHS (-ts_type leapfrog drifts with the state velocity)");
-  if (ctl_.integrator == "arkode" || help) {
-    ark_ = std::make_unique<ArkodeIntegrator>(this);
-    PetscCall(ark_->SetFromOptions(comm_, Prefix()));
-    if (ctl_.integrator != "arkode") ark_.reset();
-  }
-  PetscCall(ChooseResistScheme());
-  PetscCall(AttachTS());
+  PetscCall(st_.SetFromOptions(help));
   // Keep the full option string for the snapshots.
   char *opts;
   PetscCall(PetscOptionsGetAll(nullptr, &opts));
-  options_string_ = opts;
+  m_.options_string = opts;
   PetscCall(PetscFree(opts));
-  PetscFunctionReturn(0);
-}
-
-// How the Ohmic term is integrated: explicitly in the RHS (with its time-step limit), as the
-// implicit part of an IMEX/implicit integrator, or as an implicit substep after each step.
-PetscErrorCode Sim::ChooseResistScheme() {
-  PetscFunctionBegin;
-  const ResistParams &rp = par_.mhd.resist;
-  rs_ = ResistScheme();
-  rs_.on = par_.mhd.on && (rp.eta > 0 || eta_fn_) ? PETSC_TRUE : PETSC_FALSE;
-  if (!rs_.on) PetscFunctionReturn(0);
-  PetscBool arkimex = PETSC_FALSE;
-  PetscCall(PetscObjectTypeCompare((PetscObject)ts_, TSARKIMEX, &arkimex));
-  const bool ark = ctl_.integrator == "arkode";
-  const bool ark_imex = ark && ark_->GetMode() == ArkodeIntegrator::Mode::Imex;
-  const bool ark_implicit = ark && ark_->GetMode() == ArkodeIntegrator::Mode::Implicit;
-  if (ark_implicit) {  // the whole RHS is implicit: Ohmic terms inside it, no diffusive limit
-    rs_.rhs_diffuse = rs_.rhs_heat = PETSC_TRUE;
-  } else if (ark_imex || (rp.implicit && !ark && arkimex)) {
-    rs_.imex = PETSC_TRUE;
-    rs_.rhs_heat = PETSC_TRUE;
-  } else if (rp.implicit) {
-    rs_.split = PETSC_TRUE;
-  } else {
-    rs_.rhs_diffuse = rs_.rhs_heat = rs_.dt_limit = PETSC_TRUE;
-  }
-  resist_prefix_ = std::string(Prefix() ? Prefix() : "") + "resist_";
-  if (rs_.split || ark_imex || ark_implicit) PetscCall(resist_.Create(comm_, resist_prefix_));
-  if (rs_.imex && !ark) {
-    // TS IMEX: the TS's SNES does one linear solve per stage (the implicit part is linear in B)
-    // with the resistive KSP options.
-    SNES snes;
-    KSP ksp;
-    PetscBool user_snes;
-    PetscCall(TSGetSNES(ts_, &snes));
-    PetscCall(PetscOptionsHasName(nullptr, nullptr, "-snes_type", &user_snes));
-    if (!user_snes) PetscCall(SNESSetType(snes, SNESKSPONLY));
-    PetscCall(SNESGetKSP(snes, &ksp));
-    PetscCall(ResistConfigureKSP(ksp, resist_prefix_));
-    PetscCall(KSPSetPostSolve(ksp, ResistPostSolveCheck, &resist_prefix_));
-  }
   PetscFunctionReturn(0);
 }
 
@@ -360,11 +282,12 @@ PetscErrorCode Sim::InsertInitialConditions(const InitialConditions &ic) {
 PetscErrorCode Sim::SetUp() {
   PetscFunctionBegin;
   if (!ctl_.restart_file.empty()) {
-    PetscCall(ReadRestart());
+    PetscCall(out_.ReadRestart(ctl_.restart_file));
+    restarted_ = PETSC_TRUE;
     PetscFunctionReturn(0);
   }
   SetupFn fn;
-  PetscCall(SetupFind(setup_.c_str(), &fn));
+  PetscCall(SetupFind(m_.setup.c_str(), &fn));
   InitialConditions ic;
   SetupContext sc;
   sc.phase = SetupContext::Phase::Build;
@@ -375,17 +298,17 @@ PetscErrorCode Sim::SetUp() {
   PetscCall(fn(&sc));
   if (par_.mhd.on && par_.mhd.formulation == Formulation::VectorPotential)
     PetscCheck(ic.has_A, comm_, PETSC_ERR_ARG_INCOMP, "-mhd_formulation vector_potential: setup %s provides no vector potential A",
-               setup_.c_str());
+               m_.setup.c_str());
   if (par_.mhd.on && par_.mhd.formulation == Formulation::EulerPotentials)
     PetscCheck(ic.has_euler, comm_, PETSC_ERR_ARG_INCOMP,
                "-mhd_formulation euler_potentials: the field of setup %s has no Euler-potential representation (B = grad alpha x grad beta with "
                "advected alpha, beta cannot hold it)",
-               setup_.c_str());
+               m_.setup.c_str());
   par_.mhd.bg = ic.bg;
-  exact_B_ = ic.exact_B;
+  out_.SetExactField(ic.exact_B);
   // Every particle needs a positive mass and a starting h.
   for (PetscInt p = 0; p < ic.Count(); ++p) {
-    PetscCheck(ic.m[p] > 0 && ic.h[p] > 0, comm_, PETSC_ERR_PLIB, "setup %s made a particle with m = %g, h = %g", setup_.c_str(),
+    PetscCheck(ic.m[p] > 0 && ic.h[p] > 0, comm_, PETSC_ERR_PLIB, "setup %s made a particle with m = %g, h = %g", m_.setup.c_str(),
                (double)ic.m[p], (double)ic.h[p]);
   }
   dom_ = ic.dom;
@@ -393,14 +316,12 @@ PetscErrorCode Sim::SetUp() {
   PetscReal hmax = 0;
   for (PetscReal h : ic.h) hmax = std::max(hmax, h);
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &hmax, 1, MPIU_REAL, MPI_MAX, comm_));
-  grid_lo_ = ic.grid_lo;
-  grid_hi_ = ic.grid_hi;
-  cell_min_ = kernels::Radius(par_.kernel) * (1 + par_.skin) * hmax;  // DMDA cell >= neighbour-search reach
-  PetscCall(store_.Create(comm_, dom_, grid_lo_, grid_hi_, cell_min_, lay_.nvar, Prefix()));
+  m_.grid_lo = ic.grid_lo;
+  m_.grid_hi = ic.grid_hi;
+  m_.cell_min = kernels::Radius(par_.kernel) * (1 + par_.skin) * hmax;  // DMDA cell >= neighbour-search reach
+  PetscCall(store_.Create(comm_, dom_, m_.grid_lo, m_.grid_hi, m_.cell_min, lay_.nvar, Prefix()));
   PetscCall(InsertInitialConditions(ic));
-  PetscCall(Migrate());
-  time_ = 0;
-  step_ = 0;
+  PetscCall(st_.Migrate());
   PetscFunctionReturn(0);
 }
 

@@ -4,7 +4,9 @@
 #include <arkode/arkode_butcher_erk.h>
 #include <sundials/sundials_linearsolver.h>
 
-#include "core/sim.hpp"
+#include "core/events.hpp"
+#include "resistivity/implicit.hpp"
+#include "rhs/rhs.hpp"
 
 namespace spmhd {
 
@@ -84,7 +86,7 @@ PetscErrorCode ArkodeIntegrator::SetFromOptions(MPI_Comm comm, const char *prefi
 // fe: the SPMHD RHS (without the Ohmic diffusion in imex mode; see Sim's ResistScheme).
 int ArkodeIntegrator::Fe(realtype t, N_Vector y, N_Vector ydot, void *ctx) {
   auto *a = (ArkodeIntegrator *)ctx;
-  const PetscErrorCode err = a->sim_->ComputeRHS(t, N_VGetVector_Petsc(y), N_VGetVector_Petsc(ydot));
+  const PetscErrorCode err = a->rhs_->Compute(t, N_VGetVector_Petsc(y), N_VGetVector_Petsc(ydot));
   if (err) a->cb_err_ = err;
   return err ? -1 : 0;
 }
@@ -93,7 +95,7 @@ int ArkodeIntegrator::Fe(realtype t, N_Vector y, N_Vector ydot, void *ctx) {
 int ArkodeIntegrator::Fi(realtype t, N_Vector y, N_Vector ydot, void *ctx) {
   auto *a = (ArkodeIntegrator *)ctx;
   Vec Y = N_VGetVector_Petsc(y), F = N_VGetVector_Petsc(ydot);
-  const PetscErrorCode err = a->mode_ == Mode::Implicit ? a->sim_->ComputeRHS(t, Y, F) : a->sim_->ComputeResistiveRHS(Y, F);
+  const PetscErrorCode err = a->mode_ == Mode::Implicit ? a->rhs_->Compute(t, Y, F) : a->resist_->ResidualRHS(Y, F);
   if (err) a->cb_err_ = err;
   return err ? -1 : 0;
 }
@@ -109,11 +111,11 @@ int ArkodeIntegrator::LsSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector
   Mat A;
   PetscInt n;
   PetscErrorCode err = VecGetLocalSize(Y, &n);
-  if (!err) err = a->sim_->Resist().GetMatrix(n, &A);
-  if (!err) err = a->sim_->AssembleResistive(Y, 1.0, gamma, A);
-  if (!err) err = PetscLogEventBegin(Sim::ev.resist_solve, 0, 0, 0, 0);
-  if (!err) err = a->sim_->Resist().Solve(N_VGetVector_Petsc(b), N_VGetVector_Petsc(x));
-  if (!err) err = PetscLogEventEnd(Sim::ev.resist_solve, 0, 0, 0, 0);
+  if (!err) err = a->resist_->Solver().GetMatrix(n, &A);
+  if (!err) err = a->resist_->Assemble(Y, 1.0, gamma, A);
+  if (!err) err = PetscLogEventBegin(ev.resist_solve, 0, 0, 0, 0);
+  if (!err) err = a->resist_->Solver().Solve(N_VGetVector_Petsc(b), N_VGetVector_Petsc(x));
+  if (!err) err = PetscLogEventEnd(ev.resist_solve, 0, 0, 0, 0);
   if (err) a->cb_err_ = err;
   return err ? -1 : 0;
 }
@@ -151,8 +153,9 @@ PetscErrorCode ArkodeIntegrator::Step(Vec U, PetscReal t, PetscReal dt_max, Pets
   PetscCheck(y, comm_, PETSC_ERR_MEM, "N_VMake_Petsc failed");
   if (!mem_) {
     PetscCall(Create(y, t));
-  } else {
-    // Particles were re-ordered (and maybe re-sized) by migration: hand ARKODE the new state.
+  } else if (reordered_ || n != nlocal_) {
+    // Particles were re-ordered (and maybe re-sized) by migration, or the state was changed
+    // outside ARKODE: hand it the new state (a restart of its step history).
     const PetscInt same = n == nlocal_;
     int flag = ARKStepResize(mem_, y, 1.0, t, same ? KeepVector : nullptr, nullptr);
     PetscCheck(flag == 0, comm_, PETSC_ERR_LIB, "ARKStepResize failed (%s)", ARKStepGetReturnFlagName(flag));
@@ -161,6 +164,7 @@ PetscErrorCode ArkodeIntegrator::Step(Vec U, PetscReal t, PetscReal dt_max, Pets
     }
   }
   nlocal_ = n;
+  reordered_ = false;
   int flag = fixed_step_ ? ARKStepSetFixedStep(mem_, dt_max) : ARKStepSetMaxStep(mem_, dt_max);
   if (!flag) flag = ARKStepSetStopTime(mem_, t_stop);
   PetscCheck(flag == 0, comm_, PETSC_ERR_LIB, "ARKStep step control failed (%s)", ARKStepGetReturnFlagName(flag));

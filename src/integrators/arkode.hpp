@@ -9,7 +9,8 @@
 // BoomerAMG, -resist_ prefix) through a matrix-embedded SUNLinearSolver. Adaptive error control
 // uses ARKODE's controller (-arkode_rtol, -arkode_atol) with the CFL step as the maximum step, or
 // -arkode_fixed_step takes the CFL step. After each migration (particles re-ordered) the
-// integrator is told of the new vector with ARKStepResize.
+// integrator is told of the new vector with ARKStepResize (also after the state changed outside it:
+// the split Ohmic substep, the kinematic velocities, the smoothing).
 #pragma once
 // PETSc first: it includes mpi.h without the (deprecated) MPI C++ bindings.
 #include <petscvec.h>
@@ -20,12 +21,13 @@
 
 namespace spmhd {
 
-class Sim;
+class Rhs;
+class ResistIntegration;
 
 class ArkodeIntegrator {
  public:
   enum class Mode { Explicit, Imex, Implicit };
-  explicit ArkodeIntegrator(Sim *sim) : sim_(sim) {}
+  ArkodeIntegrator(Rhs *rhs, ResistIntegration *resist) : rhs_(rhs), resist_(resist) {}
   ArkodeIntegrator(const ArkodeIntegrator &) = delete;
   ArkodeIntegrator &operator=(const ArkodeIntegrator &) = delete;
   ~ArkodeIntegrator();
@@ -38,6 +40,8 @@ class ArkodeIntegrator {
   PetscErrorCode PrintStats(MPI_Comm comm) const;
   long NumRhsExplicit() const;
   long NumRhsImplicit() const;
+  // The swarm state was re-ordered or changed outside ARKODE since the last step.
+  void NoteReordered() { reordered_ = true; }
 
  private:
   PetscErrorCode Create(N_Vector y, PetscReal t);
@@ -45,7 +49,8 @@ class ArkodeIntegrator {
   static int Fi(realtype t, N_Vector y, N_Vector ydot, void *ctx);
   static int LsSolve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realtype tol);
 
-  Sim *sim_;
+  Rhs *rhs_;
+  ResistIntegration *resist_;
   Mode mode_ = Mode::Explicit;
   std::string erk_table_ = "ARKODE_ZONNEVELD_5_3_4", dirk_table_ = "ARKODE_SDIRK_5_3_4";
   std::string imex_erk_, imex_dirk_;  // the pair of -arkode_imex_table
@@ -56,6 +61,7 @@ class ArkodeIntegrator {
   void *mem_ = nullptr;          // ARKStep memory
   SUNLinearSolver ls_ = nullptr;
   PetscInt nlocal_ = -1;         // local vector length ARKODE's vectors have
+  bool reordered_ = false;
   PetscErrorCode cb_err_ = 0;    // PETSc error of the last failed callback
 };
 

@@ -72,6 +72,14 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   cell_items_.resize(nloc);
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
+  // Positions and h in bin order: the candidate loops below read contiguous memory.
+  xbin_.resize(3 * (size_t)nloc);
+  hbin_.resize(nloc);
+  for (PetscInt q = 0; q < nloc; ++q) {
+    const PetscInt j = cell_items_[q];
+    for (int d = 0; d < 3; ++d) xbin_[3 * q + d] = x[j * stride + d];
+    hbin_[q] = h[j];
+  }
   PetscInt reach[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d) reach[d] = (PetscInt)std::ceil(radius * hmax * inv[d] * (1 - 1e-12));
   start_.assign(nown + 1, 0);
@@ -99,16 +107,14 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
           const PetscReal hb = std::max(hi_, cell_hmax_[cc]);
           if (gyz + gap2(xi[0], blo[0] + cx * bin[0], bin[0]) >= r2fac * hb * hb) continue;
           for (PetscInt q = cell_start_[cc]; q < cell_start_[cc + 1]; ++q) {
-            const PetscInt j = cell_items_[q];
-            if (j == i) continue;
-            const PetscReal *xj = x + j * stride;
+            const PetscReal *xj = &xbin_[3 * q];
             PetscReal r2 = 0;
             for (int d = 0; d < dim; ++d) {
               const PetscReal e = xi[d] - xj[d];
               r2 += e * e;
             }
-            const PetscReal hm = std::max(hi_, h[j]);
-            if (r2 < r2fac * hm * hm) nbr_.push_back(j);
+            const PetscReal hm = std::max(hi_, hbin_[q]);
+            if (r2 < r2fac * hm * hm && cell_items_[q] != i) nbr_.push_back(cell_items_[q]);
           }
         }
       }

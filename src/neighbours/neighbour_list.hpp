@@ -33,7 +33,7 @@ class NeighbourList {
 
  private:
   std::vector<PetscInt> start_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
-  std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_;
+  std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_, xbin_, hbin_;
   int dim_ = 3;
   PetscReal shrink_ = 0;
 };

@@ -18,6 +18,16 @@ namespace spmhd {
 // eta(x) for n particles (positions with stride 3) from a coupling code; fills eta[n].
 using EtaFunction = PetscErrorCode (*)(void *ctx, PetscInt n, const PetscReal *x, PetscReal *eta);
 
+// How the Ohmic term enters the time integration (chosen from -mhd_eta_implicit and the integrator).
+struct ResistScheme {
+  PetscBool on = PETSC_FALSE;          // eta > 0 or an eta(x) callback
+  PetscBool rhs_diffuse = PETSC_FALSE; // eta Laplacian(B) in the (explicit) RHS
+  PetscBool rhs_heat = PETSC_FALSE;    // Ohmic heating in the (explicit) RHS
+  PetscBool dt_limit = PETSC_FALSE;    // dt < -mhd_eta_cfl h^2/eta
+  PetscBool split = PETSC_FALSE;       // implicit substep (-mhd_eta_split) after each explicit step
+  PetscBool imex = PETSC_FALSE;        // implicit part of TS ARKIMEX or ARKODE (IFunction / fi)
+};
+
 // qEta of owned particles: the constant -mhd_eta, or fn(x) when a coupling code set one.
 PetscErrorCode OhmicFillEta(const Params &par, EtaFunction fn, void *ctx, LocalParticles &lp);
 // Adds the Ohmic rates of owned particles to `rates` (nown * nvar): the diffusion of the B slot

@@ -23,7 +23,7 @@ inline PetscReal SubtractWeight(const MhdParams &mp, PetscReal P, PetscReal B2) 
 // their own rates after this pass (mhd/potentials.cpp).
 template <class K, bool MHD, bool INDUCTION>
 PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                          PetscReal *rates, ForceResult *res) {
+                          PetscReal *rates, ForceResult *res, PetscReal *divBout) {
   PetscFunctionBegin;
   const int dim = (int)par.dim;
   const PetscReal sigma = K::sigma(dim), R2 = K::radius * K::radius;
@@ -154,6 +154,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       PetscReal dBdt[3];
       for (int d = 0; d < 3; ++d) dBdt[d] = norm * dB[d] - gpsi[d] + 0.5 * rhoi * dBres[d];
       divB *= norm;
+      if (divBout) divBout[i] = divB;
       if (mp.induction == Induction::B) {
         for (int d = 0; d < 3; ++d) Fi[lay.iB + d] = dBdt[d];
       } else {
@@ -185,14 +186,14 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
 }  // namespace
 
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                         PetscReal *rates, ForceResult *res) {
+                         PetscReal *rates, ForceResult *res, PetscReal *divB) {
   PetscFunctionBegin;
   if (par.mhd.on && par.mhd.formulation == Formulation::B) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res, divB); }));
   } else if (par.mhd.on) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res, nullptr); }));
   } else {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res, nullptr); }));
   }
   PetscFunctionReturn(0);
 }

@@ -15,7 +15,9 @@ struct ForceResult {
 };
 
 // rates: nown * nvar, d/dt of every slot of the packed state of owned particles.
+// divB (nown, may be null): div B_i of the induction equation (-mhd_formulation b only), kept
+// for the diagnostics of the evaluation.
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                         PetscReal *rates, ForceResult *res);
+                         PetscReal *rates, ForceResult *res, PetscReal *divB = nullptr);
 
 }  // namespace spmhd

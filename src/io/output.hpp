@@ -1,0 +1,50 @@
+// What a run leaves on disk and on the terminal: snapshots (snap_NNNNN.h5 + .xmf, with the
+// restart group), reading a restart snapshot back, diagnostics.csv rows, the progress line, the
+// exact-solution error line and the growth-rate fit at the end. Owns the snapshot numbering, the
+// next output time and the E_mag history of the fit.
+#pragma once
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/model.hpp"
+#include "rhs/rhs.hpp"
+#include "stepping/stepper.hpp"
+
+namespace spmhd {
+
+class Output {
+ public:
+  using ExactField = std::function<void(const PetscReal x[3], PetscReal t, PetscReal B[3])>;
+  Output(Model &m, Rhs &rhs, Stepper &st) : m_(m), par_(m.par), lay_(m.lay), store_(m.store), rhs_(rhs), st_(st) {}
+  Output(const Output &) = delete;
+  Output &operator=(const Output &) = delete;
+
+  PetscErrorCode MakeOutputDir();
+  PetscErrorCode StartDiagnostics();             // diagnostics.csv with its header line
+  PetscErrorCode AppendDiagnostics(PetscReal dt);
+  PetscErrorCode WriteNext();                    // the next snap_NNNNN.h5
+  PetscErrorCode WriteSnapshot(const std::string &path);
+  PetscErrorCode ReadRestart(const std::string &file);  // particles, time and output state from a snapshot
+  PetscErrorCode Progress(double wall_start, PetscReal dt, PetscBool force);
+  PetscErrorCode ExactError();                   // relative L1/L2 error of B against the setup's exact field
+  PetscErrorCode ReportGrowthRate();             // -fit_growth_from
+  void SetExactField(ExactField f) { exact_B_ = std::move(f); }
+  PetscReal NextOutput() const { return next_output_; }
+  void SetNextOutput(PetscReal t) { next_output_ = t; }
+
+ private:
+  Model &m_;
+  const Params &par_;
+  const StateLayout &lay_;
+  ParticleStore &store_;
+  Rhs &rhs_;
+  Stepper &st_;
+  PetscInt output_index_ = 0;
+  PetscReal next_output_ = 0;
+  std::vector<std::pair<PetscReal, PetscReal>> emag_history_;  // (t, E_mag) of each diagnostics row (-fit_growth_from)
+  ExactField exact_B_;
+};
+
+}  // namespace spmhd

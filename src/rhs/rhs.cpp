@@ -1,0 +1,381 @@
+#include "rhs/rhs.hpp"
+
+#include <petsc/private/petscimpl.h>  // PetscObjectStateGet: the state counter PETSc keeps for caching
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/events.hpp"
+#include "kinematic/kinematic.hpp"
+#include "mhd/mhd.hpp"
+#include "mhd/potentials.hpp"
+#include "sph/density.hpp"
+#include "sph/eos.hpp"
+#include "sph/force.hpp"
+#include "sph/switches.hpp"
+
+namespace spmhd {
+
+// Halo wide enough for the kernel support at the largest h (with the list skin) plus the
+// distance two particles can close during the coming step.
+PetscErrorCode Rhs::BuildHalo() {
+  PetscFunctionBegin;
+  SwarmField<PetscReal> s, aux;
+  PetscCall(s.Get(store_.swarm, fields::kState));
+  PetscCall(aux.Get(store_.swarm, fields::kAux));
+  PetscCall(BuildHaloFrom(s.data(), aux.data()));
+  PetscCall(aux.Restore());
+  PetscCall(s.Restore());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux) {
+  PetscFunctionBegin;
+  PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+  PetscInt n;
+  PetscCall(store_.LocalSize(&n));
+  PetscReal hmax = 0, vmax = 0;
+  for (PetscInt p = 0; p < n; ++p) {
+    hmax = std::max(hmax, aux[p * kNaux + aH]);
+    const PetscReal *v = s + p * lay_.nvar + lay_.iv;
+    vmax = std::max(vmax, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+  }
+  PetscReal loc[3] = {hmax, vmax, Excursion(s, n)}, glob[3];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
+  const PetscReal R = kernels::Radius(par_.kernel);
+  // Particles that strayed out of their rank's block (migration waits for -migrate_margin) need
+  // their neighbours that much farther out.
+  halo_excursion_ = glob[2];
+  // Wide enough for the support with the list skin, the closing of two particles over the steps
+  // the halo is to serve, and the excursion.
+  const PetscReal width = R * (1 + par_.skin) * glob[0] * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + halo_excursion_;
+  PetscCall(halo_.Build(store_, n, s, lay_.nvar, width));
+  ++nhalo_builds_;
+  nl_valid_ = PETSC_FALSE;  // ghost slots changed: the next pass builds a fresh neighbour list
+  prep_id_ = -1;
+  x_halo_.resize(3 * n);
+  for (PetscInt p = 0; p < n; ++p)
+    for (int d = 0; d < 3; ++d) x_halo_[3 * p + d] = s[p * lay_.nvar + d];
+  PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// Largest distance of an owned particle (state s, n particles) outside this rank's block.
+PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
+  PetscReal lo[3], hi[3], e2max = 0;
+  store_.RankBox(store_.Rank(), lo, hi);
+  for (PetscInt p = 0; p < n; ++p) {
+    const PetscReal *x = s + p * lay_.nvar + lay_.ix;
+    PetscReal e2 = 0;
+    for (int d = 0; d < par_.dim; ++d) {
+      const PetscReal e = x[d] < lo[d] ? lo[d] - x[d] : (x[d] > hi[d] ? x[d] - hi[d] : 0.0);
+      e2 += e * e;
+    }
+    e2max = std::max(e2max, e2);
+  }
+  return std::sqrt(e2max);
+}
+
+// The halo still covers every interaction when the halo width exceeds the largest support
+// plus twice the largest displacement since it was built (plus the excursion it was built for).
+PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid) {
+  PetscFunctionBegin;
+  PetscReal disp = 0;
+  for (PetscInt p = 0; p < lp_.nown; ++p) {
+    PetscReal d2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const PetscReal e = lp_.S[p * lay_.nvar + d] - x_halo_[3 * p + d];
+      d2 += e * e;
+    }
+    disp = std::max(disp, d2);
+  }
+  PetscReal loc[2] = {std::sqrt(disp), hmax_local}, glob[2];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPIU_REAL, MPI_MAX, comm_));
+  const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
+  *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+// Neighbour list of lp_ at the current h; later passes reuse it while the particles stay in its reach.
+PetscErrorCode Rhs::BuildNeighbours() {
+  PetscFunctionBegin;
+  hbuf_.resize(lp_.nloc);
+  for (PetscInt p = 0; p < lp_.nloc; ++p) hbuf_[p] = lp_.Q(p, qH);
+  const PetscReal dacell[3] = {store_.CellSize(0), store_.CellSize(1), store_.CellSize(2)};
+  PetscCall(nl_.Build((int)par_.dim, lp_.nown, lp_.nloc, lp_.S.data(), lp_.nvar, hbuf_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
+                      grid_lo_.data(), dacell));
+  nl_valid_ = PETSC_TRUE;
+  ++nlist_builds_;
+  PetscFunctionReturn(0);
+}
+
+// Fills lp_ (owned + ghosts), runs the density pass and, unless for_output, the force pass.
+PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates) {
+  PetscFunctionBegin;
+  prep_id_ = -1;  // lp_ no longer belongs to the Vec PrepareAt saw last
+  divB_valid_ = PETSC_FALSE;
+  const PetscInt nvar = lay_.nvar;
+  PetscInt nown;
+  PetscCall(store_.LocalSize(&nown));
+  SwarmField<PetscReal> auxf, massf;
+  SwarmField<PetscInt> flagf;
+  PetscCall(auxf.Get(store_.swarm, fields::kAux));
+  PetscCall(massf.Get(store_.swarm, fields::kMass));
+  PetscCall(flagf.Get(store_.swarm, fields::kFlag));
+  PetscReal *aux = auxf.data(), *mass = massf.data();
+  const PetscInt *flag = flagf.data();
+  const PetscReal R = kernels::Radius(par_.kernel);
+  DensityResult dres;
+  bool reused = false;
+  for (int attempt = 0;; ++attempt) {
+    PetscCheck(attempt < 8, comm_, PETSC_ERR_CONV_FAILED, "smoothing lengths keep outgrowing the halo (attempt %d)", attempt);
+    lp_.nown = nown;
+    lp_.nvar = nvar;
+    lp_.nloc = nown + halo_.NumGhosts();
+    lp_.S.resize(lp_.nloc * nvar);
+    lp_.q.assign(lp_.nloc * kNq, 0.0);
+    std::copy(u, u + nown * nvar, lp_.S.begin());
+    if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
+    PetscReal hmax = 0;
+    for (PetscInt p = 0; p < nown; ++p) {
+      lp_.Q(p, qM) = mass[p];
+      lp_.Q(p, qH) = aux[p * kNaux + aH];
+      lp_.Q(p, qFlag) = flag[p];
+      hmax = std::max(hmax, lp_.Q(p, qH));
+    }
+    PetscBool valid;
+    PetscCall(HaloValid(hmax, &valid));
+    if (!valid) {
+      PetscCall(BuildHaloFrom(u, aux));
+      continue;
+    }
+    PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+    PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
+    PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+    PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+    // Neighbour list and density; rebuild the list while some h outgrows it.
+    PetscInt64 outgrown = 0;
+    for (int pass = 0; pass < 6; ++pass) {
+      PetscCall(PetscLogStagePush(ev.stage_neighbours));
+      PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
+      // A list serves the later passes (stages, steps, output) while the particles stay in its reach.
+      reused = pass == 0 && nl_valid_ && nl_.Track(lp_.nloc, lp_.S.data(), nvar, R);
+      if (!reused) PetscCall(BuildNeighbours());
+      PetscCall(PetscLogEventEnd(ev.neighbours, 0, 0, 0, 0));
+      PetscCall(PetscLogStagePop());
+      PetscCall(PetscLogStagePush(ev.stage_density));
+      PetscCall(PetscLogEventBegin(ev.density, 0, 0, 0, 0));
+      PetscCall(DensityPass(par_, lay_, nl_, par_.skin, lp_, &dres));
+      PetscCall(PetscLogEventEnd(ev.density, 0, 0, 0, 0));
+      PetscCall(PetscLogStagePop());
+      PetscInt64 loc = dres.n_outgrown;
+      PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
+      if (!outgrown) break;
+      PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));  // ghosts learn the grown h guesses
+    }
+    PetscCheck(!outgrown, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle: %" PetscInt64_FMT " particles outgrow their neighbour lists",
+               outgrown);
+    hmax = 0;
+    for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
+    PetscCall(HaloValid(hmax, &valid));
+    if (valid) break;
+    for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);
+    PetscCall(BuildHaloFrom(u, aux));
+  }
+  // Equation of state and the viscosity parameter, then the ghosts get the density results.
+  for (PetscInt p = 0; p < nown; ++p) {
+    const PetscReal uu = lay_.iu >= 0 ? lp_.S[p * nvar + lay_.iu] : 0;
+    EosPressure(par_, lp_.Q(p, qRho), uu, &lp_.Q(p, qP), &lp_.Q(p, qCs));
+    lp_.Q(p, qAlpha) = ViscosityAlpha(par_, lay_, &lp_.S[p * nvar], &aux[p * kNaux]);
+  }
+  if (rs_.on) PetscCall(OhmicFillEta(par_, eta_fn_, eta_ctx_, lp_));
+  if (par_.mhd.on) PetscCall(MagneticFieldLocal());
+  else {
+    MhdSignalSpeeds(par_, lp_);
+    PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+    PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+    PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  }
+  if (reused) {
+    // A reused list must also cover the ghosts' new h (the force pass uses max(h_i, h_j)).
+    bool ok = true;
+    for (PetscInt p = 0; p < lp_.nloc && ok; ++p) ok = lp_.Q(p, qH) <= nl_.Reach(p, par_.skin);
+    if (!ok) {
+      PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
+      PetscCall(BuildNeighbours());
+      PetscCall(PetscLogEventEnd(ev.neighbours, 0, 0, 0, 0));
+    }
+  }
+  if (!for_output) {
+    for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);
+    divv_last_.resize(nown);
+    cs_last_.resize(nown);
+    h_last_.resize(nown);
+    for (PetscInt p = 0; p < nown; ++p) {
+      divv_last_[p] = lp_.Q(p, qDivv);
+      cs_last_[p] = lp_.Q(p, qCs);
+      h_last_[p] = lp_.Q(p, qH);
+    }
+    PetscCall(PetscLogStagePush(ev.stage_force));
+    PetscCall(PetscLogEventBegin(ev.force, 0, 0, 0, 0));
+    ForceResult fres;
+    divB_last_.assign(nown, 0.0);
+    PetscCall(ForcePass(par_, lay_, nl_, lp_, rates, &fres, divB_last_.data()));
+    divB_valid_ = par_.mhd.on && par_.mhd.formulation == Formulation::B ? PETSC_TRUE : PETSC_FALSE;
+    ViscosityRates(par_, lay_, lp_, rates);
+    if (par_.mhd.on) PetscCall(MhdFormulation(par_).rates(par_, lay_, nl_, lp_, rates));
+    if (rs_.rhs_diffuse || rs_.rhs_heat) {
+      PetscReal dt_eta;
+      PetscCall(OhmicRates(par_, lay_, nl_, lp_, rs_.rhs_diffuse, rs_.rhs_heat, rates, &dt_eta));
+      dt_eta_min_ = std::min(dt_eta_min_, dt_eta);
+      if (rs_.dt_limit) dt_stage_min_ = std::min(dt_stage_min_, dt_eta);
+    }
+    if (ext_force_) {
+      // Fixed boundary particles keep the motion the SPH rates give them.
+      std::vector<PetscReal> fixed;
+      for (PetscInt p = 0; p < nown; ++p)
+        if (flag[p]) fixed.insert(fixed.end(), rates + p * nvar, rates + (p + 1) * nvar);
+      PetscCall(ext_force_(ext_ctx_, t_rhs_, nown, lay_, u, mass, rates));
+      const PetscReal *src = fixed.data();
+      for (PetscInt p = 0; p < nown; ++p) {
+        if (!flag[p]) continue;
+        std::copy(src, src + nvar, rates + p * nvar);
+        src += nvar;
+      }
+    }
+    if (par_.kin.flow != KinematicFlow::None) KinematicRates(par_.kin, lay_, nown, rates);
+    PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
+    PetscCall(PetscLogStagePop());
+    // kinematic mode applies no accelerations: no force criterion
+    const PetscReal dt_force = par_.kin.flow == KinematicFlow::None ? fres.dt_force : PETSC_MAX_REAL;
+    dt_stage_min_ = std::min(dt_stage_min_, std::min(fres.dt_courant, dt_force));
+  }
+  PetscCall(flagf.Restore());
+  PetscCall(massf.Restore());
+  PetscCall(auxf.Restore());
+  PetscFunctionReturn(0);
+}
+
+// After the density pass and the EOS: B on owned particles from -mhd_formulation (optionally
+// kernel-averaged, -mhd_vp_smooth), the fast speeds, the ghosts' density results, the cleaning
+// speed, and B and psi on the ghosts (direct B: from their state; potentials: by the halo).
+PetscErrorCode Rhs::MagneticFieldLocal() {
+  PetscFunctionBegin;
+  const FormulationOps &fo = MhdFormulation(par_);
+  PetscCall(fo.field(par_, lay_, nl_, lp_));
+  const bool direct = par_.mhd.formulation == Formulation::B;
+  if (par_.mhd.vp_smooth) {
+    // <B>_i = sum_j B_j (m_j/rho_j) W_ij / sum_j (m_j/rho_j) W_ij over B = curl A (talk notes, "smoothing of the field")
+    PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+    PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+    PetscCall(halo_.Bcast(3, lp_.B.data(), -1));
+    PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+    std::vector<PetscReal> Bs(3 * lp_.nown);
+    PetscCall(MhdSmoothB(par_, nl_, lp_, Bs.data()));
+    std::copy(Bs.begin(), Bs.end(), lp_.B.begin());
+  }
+  MhdSignalSpeeds(par_, lp_);
+  PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+  PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+  if (!direct) PetscCall(halo_.Bcast(3, lp_.B.data(), -1));
+  PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  PetscCall(MhdCleaningSpeed(comm_, par_, lp_));
+  lp_.sigma_clean = MhdCleanSigma(par_);
+  if (direct) MhdFillFields(par_, lay_, 0, lp_.nloc, lp_);  // b_over_rho needs the ghosts' rho
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Rhs::Compute(PetscReal t, Vec U, Vec F) {
+  PetscFunctionBegin;
+  PetscCall(PetscLogEventBegin(ev.rhs, 0, 0, 0, 0));
+  t_rhs_ = t;
+  const PetscScalar *u;
+  PetscScalar *f;
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(VecGetArray(F, &f));
+  PetscCall(PrepareLocal(u, PETSC_FALSE, f));
+  PetscCall(VecRestoreArray(F, &f));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  ++nrhs_;
+  PetscCall(PetscLogEventEnd(ev.rhs, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// lp_ (density pass and fields) at the state U, unless the last pass was at this very Vec in this
+// very state: an implicit stage asks for F(U) and the Jacobian at U one after the other.
+PetscErrorCode Rhs::PrepareAt(Vec U) {
+  PetscFunctionBegin;
+  PetscInt64 id;
+  PetscObjectState st;
+  PetscCall(PetscObjectGetId((PetscObject)U, &id));
+  PetscCall(PetscObjectStateGet((PetscObject)U, &st));
+  if (id == prep_id_ && st == prep_state_) PetscFunctionReturn(0);
+  const PetscScalar *u;
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(PrepareLocal(u, PETSC_TRUE, nullptr));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  prep_id_ = id;
+  prep_state_ = st;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Rhs::ComputeFresh(PetscReal t, Vec U, Vec F) {
+  PetscFunctionBegin;
+  PetscInt n, nu, nf;
+  PetscCall(store_.LocalSize(&n));
+  PetscCall(VecGetLocalSize(U, &nu));
+  PetscCall(VecGetLocalSize(F, &nf));
+  PetscCheck(nu == n * lay_.nvar && nf == nu, comm_, PETSC_ERR_ARG_SIZ,
+             "state and rate Vecs need %" PetscInt_FMT " local entries (%" PetscInt_FMT " particles x %" PetscInt_FMT "), got %" PetscInt_FMT " and %" PetscInt_FMT,
+             n * lay_.nvar, n, lay_.nvar, nu, nf);
+  {
+    const PetscScalar *u;
+    SwarmField<PetscReal> aux;
+    PetscCall(VecGetArrayRead(U, &u));
+    PetscCall(aux.Get(store_.swarm, fields::kAux));
+    PetscCall(BuildHaloFrom(u, aux.data()));
+    PetscCall(aux.Restore());
+    PetscCall(VecRestoreArrayRead(U, &u));
+  }
+  PetscCall(Compute(t, U, F));
+  PetscFunctionReturn(0);
+}
+
+bool Rhs::SawPositions(const PetscReal *u, PetscInt n) const {
+  if (n != lp_.nown || (PetscInt)lp_.S.size() < n * lay_.nvar) return false;
+  for (PetscInt p = 0; p < n; ++p)
+    for (int d = 0; d < 3; ++d)
+      if (u[p * lay_.nvar + lay_.ix + d] != lp_.S[p * lay_.nvar + lay_.ix + d]) return false;
+  return true;
+}
+
+PetscErrorCode Rhs::Density(Vec U) {
+  PetscFunctionBegin;
+  const PetscScalar *u;
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(PrepareLocal(u, PETSC_TRUE, nullptr));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscFunctionReturn(0);
+}
+
+// -mhd_smooth_every: B_i <- sum_j B_j (m_j/rho_j) W_ij / sum_j (m_j/rho_j) W_ij (talk notes, "smoothing of the field").
+PetscErrorCode Rhs::SmoothMagneticField() {
+  PetscFunctionBegin;
+  Vec U;
+  PetscCall(m_.CreateStateVec(&U));
+  PetscCall(Density(U));
+  std::vector<PetscReal> Bs(3 * lp_.nown);
+  PetscCall(MhdSmoothB(par_, nl_, lp_, Bs.data()));
+  PetscScalar *u;
+  PetscCall(VecGetArray(U, &u));
+  for (PetscInt p = 0; p < lp_.nown; ++p) {
+    if (lp_.Q(p, qFlag) != 0) continue;
+    const PetscReal f = par_.mhd.induction == Induction::BOverRho ? 1.0 / lp_.Q(p, qRho) : 1.0;
+    for (int d = 0; d < 3; ++d) u[p * lay_.nvar + lay_.iB + d] = f * Bs[3 * p + d];
+  }
+  PetscCall(VecRestoreArray(U, &u));
+  PetscCall(m_.DestroyStateVec(&U));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd

@@ -1,0 +1,116 @@
+// The SPMHD right-hand side F(U) at time t, and everything one evaluation needs and leaves:
+// the halo of ghost particles (built per migration, checked per evaluation), the neighbour list
+// (built once per evaluation, or reused while the particles stay within its skin), the local
+// working set (owned + ghosts: state, density-pass quantities, B, psi), the density pass with the
+// h iteration, the field formulation, the force pass, the switches' and the Ohmic rates, the
+// external rates of a coupling code and the time-step limits of the evaluation. Diagnostics and
+// output read the quantities of the last pass through Local() and List().
+#pragma once
+#include <petscvec.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "core/model.hpp"
+#include "neighbours/neighbour_list.hpp"
+#include "parallel/halo.hpp"
+#include "resistivity/ohmic.hpp"
+#include "sph/local.hpp"
+
+namespace spmhd {
+
+// Rates a coupling code adds after the SPH rates at time t.
+using ExternalForce = PetscErrorCode (*)(void *ctx, PetscReal t, PetscInt n, const StateLayout &lay, const PetscReal *state,
+                                         const PetscReal *mass, PetscReal *rates);
+
+class Rhs {
+ public:
+  explicit Rhs(Model &m) : m_(m), comm_(m.comm), par_(m.par), lay_(m.lay), store_(m.store), grid_lo_(m.grid_lo) {}
+  Rhs(const Rhs &) = delete;
+  Rhs &operator=(const Rhs &) = delete;
+
+  // F(U) at time t into F (owned particles' rates, nvar each).
+  PetscErrorCode Compute(PetscReal t, Vec U, Vec F);
+  // The same with the halo first rebuilt from U (a caller's state that the halo may not cover).
+  PetscErrorCode ComputeFresh(PetscReal t, Vec U, Vec F);
+  // Density pass and field at U only (no rates; h guesses kept), for output and diagnostics.
+  PetscErrorCode Density(Vec U);
+  // Density pass at U unless the last one was at this very Vec in this very state (an implicit
+  // stage asks for F(U) and the Jacobian at U one after the other).
+  PetscErrorCode PrepareAt(Vec U);
+  // Halo for the particles as they are in the swarm (after a migration or a restart).
+  PetscErrorCode BuildHalo();
+  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux);
+  // -mhd_smooth_every: B <- kernel average of B on the swarm state.
+  PetscErrorCode SmoothMagneticField();
+
+  // The step the next halo must cover (its width includes the distance particles close in it).
+  void SetStepHint(PetscReal dt) { dt_hint_ = dt; }
+  // Steps a halo is to serve (1 when it is rebuilt every step, more when migration waits).
+  void SetHaloSteps(PetscReal steps) { halo_steps_ = steps; }
+  // Smallest Courant/force/diffusive limit over the evaluations since ResetStageLimit (this rank).
+  void ResetStageLimit() { dt_stage_min_ = PETSC_MAX_REAL; }
+  PetscReal StageLimit() const { return dt_stage_min_; }
+  PetscReal ExplicitDiffusiveLimit() const { return dt_eta_min_; }
+  void NoteDiffusiveLimit(PetscReal dt) { dt_eta_min_ = std::min(dt_eta_min_, dt); }
+  PetscInt64 Evaluations() const { return nrhs_; }
+  PetscInt64 ListBuilds() const { return nlist_builds_; }
+  PetscInt64 HaloBuilds() const { return nhalo_builds_; }
+  void SetExternalForce(ExternalForce f, void *ctx) { ext_force_ = f; ext_ctx_ = ctx; }
+  void SetEtaFunction(EtaFunction f, void *ctx) { eta_fn_ = f; eta_ctx_ = ctx; }
+  bool HasEtaFunction() const { return eta_fn_ != nullptr; }
+  // Which Ohmic terms the RHS carries (set by the resistive integration's choice).
+  void SetResistScheme(const ResistScheme &rs) { rs_ = rs; }
+
+  // What the last pass left: the local working set, its neighbour list and the halo.
+  LocalParticles &Local() { return lp_; }
+  const NeighbourList &List() const { return nl_; }
+  const Halo &Ghosts() const { return halo_; }
+  // Owned div v, sound speed and h of the last evaluation (Cullen-Dehnen switch update).
+  const std::vector<PetscReal> &DivvLast() const { return divv_last_; }
+  const std::vector<PetscReal> &CsLast() const { return cs_last_; }
+  const std::vector<PetscReal> &HLast() const { return h_last_; }
+  // div B_i of the last force pass (owned; -mhd_formulation b), or null when the last pass had none.
+  const PetscReal *DivBLast() const { return divB_valid_ ? divB_last_.data() : nullptr; }
+  // The last pass was taken at the owned positions of u (n particles): its rho, h and list hold there.
+  bool SawPositions(const PetscReal *u, PetscInt n) const;
+  // Largest distance of an owned particle (state s, n particles) outside this rank's block.
+  PetscReal Excursion(const PetscReal *s, PetscInt n) const;
+
+ private:
+  PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates);
+  PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid);
+  PetscErrorCode BuildNeighbours();
+  PetscErrorCode MagneticFieldLocal();
+
+  Model &m_;
+  MPI_Comm comm_;
+  const Params &par_;
+  const StateLayout &lay_;
+  ParticleStore &store_;
+  const std::array<PetscReal, 3> &grid_lo_;
+  ResistScheme rs_;
+  Halo halo_;
+  NeighbourList nl_;
+  PetscBool nl_valid_ = PETSC_FALSE;     // nl_ was built since the halo was built (ghost slots unchanged)
+  PetscInt64 prep_id_ = -1;              // Vec (id, state) that lp_ was last prepared at by PrepareAt
+  PetscObjectState prep_state_ = -1;
+  LocalParticles lp_;
+  std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
+  std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search
+  std::vector<PetscReal> divv_last_, cs_last_, h_last_;
+  std::vector<PetscReal> divB_last_;
+  PetscBool divB_valid_ = PETSC_FALSE;
+  PetscReal dt_hint_ = 0, halo_steps_ = 1;
+  PetscReal halo_excursion_ = 0;  // the largest excursion when the halo was built (in its width)
+  PetscReal dt_stage_min_ = PETSC_MAX_REAL;
+  PetscReal dt_eta_min_ = PETSC_MAX_REAL;  // smallest explicit diffusive limit seen (for the summary)
+  PetscReal t_rhs_ = 0;                    // time of the evaluation in progress (for the external rates)
+  PetscInt64 nrhs_ = 0, nlist_builds_ = 0, nhalo_builds_ = 0;
+  ExternalForce ext_force_ = nullptr;
+  void *ext_ctx_ = nullptr;
+  EtaFunction eta_fn_ = nullptr;
+  void *eta_ctx_ = nullptr;
+};
+
+}  // namespace spmhd
