@@ -13,6 +13,15 @@ namespace spmhd {
 PetscErrorCode Sim::Run() {
   PetscFunctionBegin;
   PetscCall(out_.MakeOutputDir());
+  {
+    TSType tstype;
+    PetscMPIInt size;
+    PetscCall(TSGetType(st_.Ts(), &tstype));
+    PetscCallMPI(MPI_Comm_size(comm_, &size));
+    PetscCall(PetscPrintf(comm_, "spmhd: setup %s, %" PetscInt64_FMT " particles, dim %" PetscInt_FMT ", %d ranks, integrator %s, t = %g to %g\n",
+                          m_.setup.c_str(), store_.GlobalCount(), par_.dim, (int)size, st_.Arkode() ? "arkode" : tstype, (double)st_.Time(),
+                          (double)ctl_.t_final));
+  }
   if (!restarted_) {
     PetscCall(st_.Start());
     PetscCall(out_.StartDiagnostics());
