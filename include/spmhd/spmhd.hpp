@@ -3,8 +3,9 @@
 //   Spmhd s;
 //   SpmhdCreate(comm, &s);
 //   SpmhdSetOptionsPrefix(s, "hydro_");   // optional: the module then reads -hydro_setup, -hydro_ts_type, ...
+//   SpmhdSetParticles(s, &p);             // optional: the caller's particles instead of -setup
 //   SpmhdSetFromOptions(s);               // every option of the module, its TS, DMDA and DMSwarm
-//   SpmhdSetUp(s);                        // the particles of -setup (or -restart)
+//   SpmhdSetUp(s);                        // the particles of -setup, SpmhdSetParticles or -restart
 //   SpmhdRun(s);                          // either: integrate to -t_final with snapshots and diagnostics
 //   for (...) SpmhdStep(s, dt);           // or: drive the steps (the module's TS or one given by SpmhdSetUpTS)
 //   SpmhdDestroy(&s);
@@ -45,8 +46,28 @@ typedef struct {
 typedef PetscErrorCode (*SpmhdExternalRates)(void *ctx, PetscReal t, PetscInt n, const SpmhdStateLayout *lay,
                                              const PetscReal *state, const PetscReal *mass, PetscReal *rates);
 
+// The caller's own particles in a periodic box (-setup caller): each rank gives any share, migration
+// sorts them. dim is the default dimension (-dim overrides; axes >= dim are inactive, coordinate 0).
+// id: n distinct integers over all ranks forming one contiguous range (spmhd's id is id minus its
+// minimum), or NULL on every rank: rank offset plus index. h is the starting guess of the smoothing
+// length (the density pass iterates it). B: the field of -mhd_formulation b; A: the periodic vector
+// potential of -mhd_formulation vector_potential (B = curl A); either turns -mhd on. NULL: absent
+// (B and A may be NULL on ranks with n = 0). gamma from -eos_gamma (5/3), t_final from -t_final (0).
+typedef struct {
+  PetscInt dim;                // 1, 2 or 3
+  PetscReal lo[3], hi[3];      // the box [lo, hi) along the first dim axes
+  PetscInt n;                  // particles given by this rank
+  const PetscInt64 *id;        // n, or NULL
+  const PetscReal *x, *v;      // 3 n each (x y z per particle)
+  const PetscReal *m, *u, *h;  // n each: mass, specific internal energy, smoothing length
+  const PetscReal *B, *A;      // 3 n each, or NULL
+} SpmhdParticles;
+
 PetscErrorCode SpmhdCreate(MPI_Comm comm, Spmhd *s);       // the module on comm (any communicator)
 PetscErrorCode SpmhdSetOptionsPrefix(Spmhd s, const char prefix[]);  // before SpmhdSetFromOptions
+// Copies the caller's particles (collective on the module's communicator when SpmhdSetUp runs);
+// call before SpmhdSetFromOptions. The module's -setup is then caller.
+PetscErrorCode SpmhdSetParticles(Spmhd s, const SpmhdParticles *p);
 PetscErrorCode SpmhdSetFromOptions(Spmhd s);   // reads every option (-setup, -sph_*, -ts_*, ...)
 PetscErrorCode SpmhdSetUp(Spmhd s);            // builds the particles from -setup or -restart
 PetscErrorCode SpmhdRun(Spmhd s);              // integrates to -t_final with output
@@ -79,4 +100,7 @@ PetscErrorCode SpmhdStep(Spmhd s, PetscReal dt);
 // the first step: from the initial state). Call after SpmhdSetUp.
 PetscErrorCode SpmhdGetTimeStep(Spmhd s, PetscReal *dt);
 PetscErrorCode SpmhdGetStepInfo(Spmhd s, PetscInt *steps, PetscInt64 *rhs_evals, PetscReal *time);
+// Snapshot of the current state to path (the layout of the snap_NNNNN.h5 files, with its .xmf
+// beside it; a restart file). Collective. After SpmhdSetUp.
+PetscErrorCode SpmhdWriteSnapshot(Spmhd s, const char path[]);
 PetscErrorCode SpmhdDestroy(Spmhd *s);

@@ -1,9 +1,11 @@
 // The public API (include/spmhd/spmhd.hpp) over spmhd::Sim.
 #include "spmhd/spmhd.hpp"
 
+#include <memory>
 #include <new>
 
 #include "core/sim.hpp"
+#include "setups/setups.hpp"
 
 struct _p_Spmhd {
   explicit _p_Spmhd(MPI_Comm c) : sim(c) {}
@@ -34,6 +36,36 @@ PetscErrorCode SpmhdCreate(MPI_Comm comm, Spmhd *s) {
 PetscErrorCode SpmhdSetOptionsPrefix(Spmhd s, const char prefix[]) {
   s->sim.SetOptionsPrefix(prefix);
   return 0;
+}
+PetscErrorCode SpmhdSetParticles(Spmhd s, const SpmhdParticles *p) {
+  PetscFunctionBegin;
+  MPI_Comm comm = s->sim.Comm();
+  PetscCheck(!s->sim.Ts(), comm, PETSC_ERR_ORDER, "SpmhdSetParticles() must come before SpmhdSetFromOptions()");
+  PetscCheck(p && p->n >= 0, comm, PETSC_ERR_ARG_WRONG, "SpmhdSetParticles: no particle description, or n < 0");
+  PetscCheck(p->n == 0 || (p->x && p->v && p->m && p->u && p->h), comm, PETSC_ERR_ARG_NULL, "SpmhdSetParticles: x, v, m, u and h are required");
+  auto e = std::make_shared<spmhd::ExternalParticles>();
+  const size_t n = (size_t)p->n;
+  e->source = "SpmhdSetParticles";
+  e->dim = p->dim;
+  for (int d = 0; d < 3; ++d) {
+    e->lo[d] = p->lo[d];
+    e->hi[d] = p->hi[d];
+  }
+  e->has_id = p->id ? PETSC_TRUE : PETSC_FALSE;
+  e->has_B = p->B ? PETSC_TRUE : PETSC_FALSE;
+  e->has_A = p->A ? PETSC_TRUE : PETSC_FALSE;
+  if (n > 0) {
+    e->x.assign(p->x, p->x + 3 * n);
+    e->v.assign(p->v, p->v + 3 * n);
+    e->m.assign(p->m, p->m + n);
+    e->u.assign(p->u, p->u + n);
+    e->h.assign(p->h, p->h + n);
+    if (p->id) e->id.assign(p->id, p->id + n);
+    if (p->B) e->B.assign(p->B, p->B + 3 * n);
+    if (p->A) e->A.assign(p->A, p->A + 3 * n);
+  }
+  s->sim.SetExternalParticles(std::move(e));
+  PetscFunctionReturn(0);
 }
 PetscErrorCode SpmhdSetFromOptions(Spmhd s) { return s->sim.SetFromOptions(); }
 PetscErrorCode SpmhdSetUp(Spmhd s) { return s->sim.SetUp(); }
@@ -78,6 +110,12 @@ PetscErrorCode SpmhdGetStepInfo(Spmhd s, PetscInt *steps, PetscInt64 *rhs, Petsc
   if (rhs) *rhs = s->sim.RhsEvaluations();
   if (time) *time = s->sim.Time();
   return 0;
+}
+PetscErrorCode SpmhdWriteSnapshot(Spmhd s, const char path[]) {
+  PetscFunctionBegin;
+  PetscCheck(s->sim.Store().swarm, s->sim.Comm(), PETSC_ERR_ORDER, "SpmhdWriteSnapshot() needs SpmhdSetUp() first");
+  PetscCall(s->sim.WriteSnapshot(path));
+  PetscFunctionReturn(0);
 }
 PetscErrorCode SpmhdDestroy(Spmhd *s) {
   delete *s;

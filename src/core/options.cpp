@@ -61,6 +61,8 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCall(PetscStrncpy(buf, setup_.c_str(), sizeof(buf)));
   PetscCall(PetscOptionsFList("-setup", "Initial conditions", "", SetupList(), buf, buf, sizeof(buf), &set));
   setup_ = buf;
+  PetscCheck(!external_ || setup_ == "caller", comm_, PETSC_ERR_ARG_INCOMP,
+             "-setup %s: the particles were handed over by SpmhdSetParticles (use -setup caller or leave -setup out)", setup_.c_str());
   PetscCall(PetscOptionsString("-restart", "Continue from this snapshot file", "", "", buf, sizeof(buf), &set));
   if (set) ctl_.restart_file = buf;
   PetscCall(PetscStrncpy(buf, ctl_.output_dir.c_str(), sizeof(buf)));
@@ -88,6 +90,7 @@ PetscErrorCode Sim::SetFromOptions() {
   sc.prefix = Prefix();
   sc.par = &par_;
   sc.ic = &defaults;
+  sc.external = external_.get();
   PetscCall(PetscOptionsHasName(nullptr, Prefix(), "-dim", &sc.dim_set));
   if (help) {
     for (SetupFn fn : SetupAll()) {
@@ -351,7 +354,7 @@ PetscErrorCode Sim::InsertInitialConditions(const InitialConditions &ic) {
     aux[p * kNaux + aH] = ic.h[p];
     aux[p * kNaux + aAlphaCD] = alpha0;
     aux[p * kNaux + aAlphaLoc] = alpha0;
-    gid[p] = ic.id_offset + p;
+    gid[p] = ic.gid.empty() ? ic.id_offset + p : ic.gid[p];
   }
   PetscCall(store_.Add(n, state.data(), gid.data(), ic.m.data(), ic.flag.data(), aux.data()));
   PetscFunctionReturn(0);
@@ -372,6 +375,7 @@ PetscErrorCode Sim::SetUp() {
   sc.prefix = Prefix();
   sc.par = &par_;
   sc.ic = &ic;
+  sc.external = external_.get();
   PetscCall(fn(&sc));
   if (par_.mhd.on && par_.mhd.formulation == Formulation::VectorPotential)
     PetscCheck(ic.has_A, comm_, PETSC_ERR_ARG_INCOMP, "-mhd_formulation vector_potential: setup %s provides no vector potential A",

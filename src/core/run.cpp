@@ -314,6 +314,7 @@ PetscErrorCode Sim::WriteOutput(PetscInt index) {
   char name[64];
   std::snprintf(name, sizeof(name), "snap_%05d.h5", (int)index);
   PetscCall(WriteSnapshot(ctl_.output_dir + "/" + name));
+  PetscCall(io::WriteXdmfSeries(comm_, ctl_.output_dir));
   PetscFunctionReturn(0);
 }
 

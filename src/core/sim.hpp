@@ -35,6 +35,7 @@ struct InitialConditions {
   KinematicFlow kinematic = KinematicFlow::None;  // the setup's default -kinematic_flow
   std::vector<PetscInt> flag;            // 1: fixed boundary particle
   PetscInt64 id_offset = 0;              // global id of this rank's first particle
+  std::vector<PetscInt64> gid;           // global ids, where the setup gives them (else id_offset + index)
   // Exact magnetic field B(x, t) where the setup has one (for the error line at the end of a run).
   std::function<void(const PetscReal x[3], PetscReal t, PetscReal B[3])> exact_B;
   PetscInt Count() const { return (PetscInt)m.size(); }
@@ -74,6 +75,7 @@ struct Diagnostics {
 };
 
 class ArkodeIntegrator;
+struct ExternalParticles;
 
 // How the Ohmic term enters the time integration (chosen from -mhd_eta_implicit and the integrator).
 struct ResistScheme {
@@ -137,6 +139,8 @@ class Sim {
   using ExternalForce = PetscErrorCode (*)(void *ctx, PetscReal t, PetscInt n, const StateLayout &lay, const PetscReal *state,
                                            const PetscReal *mass, PetscReal *rates);
   void SetExternalForce(ExternalForce f, void *ctx) { ext_force_ = f; ext_ctx_ = ctx; }
+  // Particles from a coupling code (-setup caller, before SetFromOptions).
+  void SetExternalParticles(std::shared_ptr<const ExternalParticles> p) { external_ = std::move(p); setup_ = "caller"; }
 
   struct Events {
     PetscLogEvent rhs, halo, neighbours, density, force, migrate, output, resist_assemble, resist_solve;
@@ -195,6 +199,7 @@ class Sim {
   PetscInt64 nrhs_ = 0;
   ExternalForce ext_force_ = nullptr;
   void *ext_ctx_ = nullptr;
+  std::shared_ptr<const ExternalParticles> external_;  // SpmhdSetParticles
   ResistScheme rs_;
   ResistSolver resist_;
   std::string resist_prefix_ = "resist_";  // options prefix of the resistive KSP (module prefix + resist_)

@@ -3,7 +3,7 @@
 // WriteXdmf writes the XDMF description (Polyvertex topology) that ParaView/VisIt open.
 #include "io/snapshot.hpp"
 
-#include <hdf5.h>
+#include <dirent.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -15,91 +15,10 @@
 #include <type_traits>
 #include <utility>
 
-#if !defined(H5_HAVE_PARALLEL)
-#error "spmhd snapshot I/O needs a parallel (MPI) build of HDF5"
-#endif
+#include "io/h5util.hpp"
 
 namespace spmhd::io {
 namespace {
-
-static_assert(std::is_same<PetscReal, double>::value || std::is_same<PetscReal, float>::value,
-              "PetscReal must be float or double");
-
-// Turn a negative HDF5 return into a PETSc error that names the file and the operation.
-#define SPMHD_H5CALL(comm, errcode, expr, file, ...)                                                                  \
-  do {                                                                                                                 \
-    if ((expr) < 0) {                                                                                                  \
-      char spmhd_h5_what_[512];                                                                                        \
-      std::snprintf(spmhd_h5_what_, sizeof spmhd_h5_what_, __VA_ARGS__);                                               \
-      SETERRQ((comm), (errcode), "HDF5 error in file %s: %s", (file).c_str(), spmhd_h5_what_);                         \
-    }                                                                                                                  \
-  } while (0)
-
-// Owns one HDF5 identifier and closes it with the matching H5?close on scope exit.
-class H5Id {
-public:
-  using Closer = herr_t (*)(hid_t);
-  H5Id() = default;
-  H5Id(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  H5Id(const H5Id &) = delete;
-  H5Id &operator=(const H5Id &) = delete;
-  H5Id(H5Id &&o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = H5I_INVALID_HID; }
-  H5Id &operator=(H5Id &&o) noexcept {
-    if (this != &o) {
-      (void)Close();
-      id_ = o.id_;
-      closer_ = o.closer_;
-      o.id_ = H5I_INVALID_HID;
-    }
-    return *this;
-  }
-  ~H5Id() { (void)Close(); }
-  hid_t get() const { return id_; }
-  herr_t Close() {
-    herr_t e = 0;
-    if (id_ >= 0 && closer_) e = closer_(id_);
-    id_ = H5I_INVALID_HID;
-    return e;
-  }
-
-private:
-  hid_t id_ = H5I_INVALID_HID;
-  Closer closer_ = nullptr;
-};
-
-// Silences HDF5's automatic error-stack printing for its lifetime (the caller reports errors itself).
-class H5ErrorSilencer {
-public:
-  H5ErrorSilencer() {
-    if (H5Eget_auto2(H5E_DEFAULT, &func_, &data_) >= 0) saved_ = true;
-    (void)H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  H5ErrorSilencer(const H5ErrorSilencer &) = delete;
-  H5ErrorSilencer &operator=(const H5ErrorSilencer &) = delete;
-  ~H5ErrorSilencer() {
-    if (saved_) (void)H5Eset_auto2(H5E_DEFAULT, func_, data_);
-  }
-
-private:
-  H5E_auto2_t func_ = nullptr;
-  void *data_ = nullptr;
-  bool saved_ = false;
-};
-
-hid_t RealMemType() { return sizeof(PetscReal) == sizeof(double) ? H5T_NATIVE_DOUBLE : H5T_NATIVE_FLOAT; }
-
-// Even block distribution of n rows over size ranks: the first n % size ranks get one extra row.
-void BlockRange(PetscInt64 n, int size, int rank, PetscInt64 *start, PetscInt64 *count) {
-  const PetscInt64 q = n / size, r = n % size;
-  *count = q + (rank < r ? 1 : 0);
-  *start = rank * q + std::min<PetscInt64>(rank, r);
-}
-
-int BlockOwner(PetscInt64 g, PetscInt64 n, int size) {
-  const PetscInt64 q = n / size, r = n % size;
-  if (g < r * (q + 1)) return (int)(g / (q + 1));
-  return (int)(r + (g - r * (q + 1)) / q); // here q > 0 because g < n
-}
 
 std::string XmlEscape(const std::string &s) {
   std::string o;
@@ -114,6 +33,20 @@ std::string XmlEscape(const std::string &s) {
     }
   }
   return o;
+}
+
+// Writes s to path through path.tmp and a rename, so a viewer never sees a half-written file.
+// Returns 0 or the errno of the failure.
+int WriteReplacing(const std::string &path, const std::string &s) {
+  const std::string tmp = path + ".tmp";
+  int err = 0;
+  FILE *fp = std::fopen(tmp.c_str(), "w");
+  if (!fp) return errno ? errno : EIO;
+  if (std::fwrite(s.data(), 1, s.size(), fp) != s.size()) err = errno ? errno : EIO;
+  if (std::fclose(fp) != 0 && !err) err = errno ? errno : EIO;
+  if (!err && std::rename(tmp.c_str(), path.c_str()) != 0) err = errno ? errno : EIO;
+  if (err) (void)std::remove(tmp.c_str());
+  return err;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -196,22 +129,6 @@ herr_t CollectLinkName(hid_t, const char *name, const H5L_info_t *, void *op_dat
 herr_t CollectAttrName(hid_t, const char *name, const H5A_info_t *, void *op_data) {
   static_cast<std::vector<std::string> *>(op_data)->emplace_back(name);
   return 0;
-}
-
-// Opens loc/name if it exists and is an object of type `want`; *found tells whether it was.
-PetscErrorCode OpenIfType(MPI_Comm comm, const std::string &path, hid_t loc, const std::string &name, H5I_type_t want,
-                          H5Id *obj, PetscBool *found) {
-  PetscFunctionBegin;
-  *found = PETSC_FALSE;
-  const htri_t exists = H5Lexists(loc, name.c_str(), H5P_DEFAULT);
-  SPMHD_H5CALL(comm, PETSC_ERR_FILE_UNEXPECTED, exists, path, "checking for link '%s'", name.c_str());
-  if (!exists) PetscFunctionReturn(0);
-  H5Id o(H5Oopen(loc, name.c_str(), H5P_DEFAULT), H5Oclose);
-  if (o.get() < 0) PetscFunctionReturn(0); // dangling link and the like: treat as absent
-  if (H5Iget_type(o.get()) != want) PetscFunctionReturn(0);
-  *obj = std::move(o);
-  *found = PETSC_TRUE;
-  PetscFunctionReturn(0);
 }
 
 PetscErrorCode ReadStringAttr(MPI_Comm comm, const std::string &path, hid_t attr, const char *name,
@@ -350,7 +267,50 @@ PetscErrorCode DatasetColumns(MPI_Comm comm, const std::string &path, hid_t dset
   PetscFunctionReturn(0);
 }
 
-// Reads rows [start, start+count) of an N x ncomp (or N) dataset collectively into buf.
+// Reads every numeric dataset of group `grp` into data->fields under prefix + name (skipping "id").
+PetscErrorCode ReadGroupFields(MPI_Comm comm, const std::string &path, hid_t grp, const std::string &gname,
+                               const std::string &prefix, SnapshotData *data, hid_t dxpl) {
+  PetscFunctionBegin;
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  SPMHD_H5CALL(comm, PETSC_ERR_FILE_UNEXPECTED,
+               H5Literate(grp, H5_INDEX_NAME, H5_ITER_INC, &idx, CollectLinkName, &names), path, "listing group /%s",
+               gname.c_str());
+  for (const std::string &n : names) {
+    if (prefix.empty() && n == "id") continue;
+    H5Id dset;
+    PetscBool isdset;
+    PetscCall(OpenIfType(comm, path, grp, n, H5I_DATASET, &dset, &isdset));
+    if (!isdset) continue; // subgroups etc. are not particle fields
+    const std::string dname = "/" + gname + "/" + n;
+    int nc = 0;
+    PetscCall(DatasetColumns(comm, path, dset.get(), dname, data->nglobal, &nc));
+    std::vector<PetscReal> &vals = data->fields[prefix + n];
+    vals.assign((size_t)data->nlocal * nc, 0);
+    PetscCall(ReadRows(comm, path, dset.get(), dname, RealMemType(), nc, data->row_start, data->nlocal, vals.data(),
+                       dxpl));
+    data->ncomp[prefix + n] = nc;
+  }
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+PetscErrorCode OpenIfType(MPI_Comm comm, const std::string &path, hid_t loc, const std::string &name, H5I_type_t want,
+                          H5Id *obj, PetscBool *found) {
+  PetscFunctionBegin;
+  *found = PETSC_FALSE;
+  const htri_t exists = H5Lexists(loc, name.c_str(), H5P_DEFAULT);
+  SPMHD_H5CALL(comm, PETSC_ERR_FILE_UNEXPECTED, exists, path, "checking for link '%s'", name.c_str());
+  if (!exists) PetscFunctionReturn(0);
+  H5Id o(H5Oopen(loc, name.c_str(), H5P_DEFAULT), H5Oclose);
+  if (o.get() < 0) PetscFunctionReturn(0); // dangling link and the like: treat as absent
+  if (H5Iget_type(o.get()) != want) PetscFunctionReturn(0);
+  *obj = std::move(o);
+  *found = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ReadRows(MPI_Comm comm, const std::string &path, hid_t dset, const std::string &dname, hid_t memtype,
                         int ncomp, PetscInt64 start, PetscInt64 count, void *buf, hid_t dxpl) {
   PetscFunctionBegin;
@@ -380,34 +340,43 @@ PetscErrorCode ReadRows(MPI_Comm comm, const std::string &path, hid_t dset, cons
   PetscFunctionReturn(0);
 }
 
-// Reads every numeric dataset of group `grp` into data->fields under prefix + name (skipping "id").
-PetscErrorCode ReadGroupFields(MPI_Comm comm, const std::string &path, hid_t grp, const std::string &gname,
-                               const std::string &prefix, SnapshotData *data, hid_t dxpl) {
+PetscErrorCode OpenForReading(MPI_Comm comm, const std::string &path, const char *what, H5Id *out) {
+  PetscMPIInt rank;
+
   PetscFunctionBegin;
-  std::vector<std::string> names;
-  hsize_t idx = 0;
-  SPMHD_H5CALL(comm, PETSC_ERR_FILE_UNEXPECTED,
-               H5Literate(grp, H5_INDEX_NAME, H5_ITER_INC, &idx, CollectLinkName, &names), path, "listing group /%s",
-               gname.c_str());
-  for (const std::string &n : names) {
-    if (prefix.empty() && n == "id") continue;
-    H5Id dset;
-    PetscBool isdset;
-    PetscCall(OpenIfType(comm, path, grp, n, H5I_DATASET, &dset, &isdset));
-    if (!isdset) continue; // subgroups etc. are not particle fields
-    const std::string dname = "/" + gname + "/" + n;
-    int nc = 0;
-    PetscCall(DatasetColumns(comm, path, dset.get(), dname, data->nglobal, &nc));
-    std::vector<PetscReal> &vals = data->fields[prefix + n];
-    vals.assign((size_t)data->nlocal * nc, 0);
-    PetscCall(ReadRows(comm, path, dset.get(), dname, RealMemType(), nc, data->row_start, data->nlocal, vals.data(),
-                       dxpl));
-    data->ncomp[prefix + n] = nc;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  // Rank 0 decides whether the file is there and is HDF5, so that all ranks fail alike.
+  int status[2] = {0, 0}; // {0 ok | 1 missing | 2 not a regular file | 3 not HDF5, errno}
+  if (rank == 0) {
+    struct stat st;
+    if (stat(path.c_str(), &st) != 0) status[0] = 1, status[1] = errno;
+    else if (!S_ISREG(st.st_mode)) status[0] = 2;
+    else {
+#if H5_VERSION_GE(1, 12, 0)
+      const htri_t is = H5Fis_accessible(path.c_str(), H5P_DEFAULT);
+#else
+      const htri_t is = H5Fis_hdf5(path.c_str());
+#endif
+      if (is <= 0) status[0] = 3;
+    }
   }
+  PetscCallMPI(MPI_Bcast(status, 2, MPI_INT, 0, comm));
+  PetscCheck(status[0] != 1, comm, PETSC_ERR_FILE_OPEN, "%s %s cannot be opened: %s", what, path.c_str(),
+             std::strerror(status[1]));
+  PetscCheck(status[0] != 2, comm, PETSC_ERR_FILE_OPEN, "%s %s is not a regular file", what, path.c_str());
+  PetscCheck(status[0] != 3, comm, PETSC_ERR_FILE_UNEXPECTED,
+             "%s %s is not an HDF5 file (bad signature or corrupt)", what, path.c_str());
+
+  H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  SPMHD_H5CALL(comm, PETSC_ERR_LIB, fapl.get(), path, "creating file access property list");
+  SPMHD_H5CALL(comm, PETSC_ERR_LIB, H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL), path,
+               "selecting the MPI-IO driver");
+  H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  PetscCheck(file.get() >= 0, comm, PETSC_ERR_FILE_OPEN, "%s %s: HDF5 cannot open it (corrupt?)", what,
+             path.c_str());
+  *out = std::move(file);
   PetscFunctionReturn(0);
 }
-
-} // namespace
 
 // -----------------------------------------------------------------------------------------------------
 // WriteSnapshot
@@ -678,19 +647,67 @@ PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::
     }
     s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
 
-    // Write beside the target and rename, so a viewer never sees a half-written file.
-    const std::string tmp = xmf_path + ".tmp";
-    FILE *fp = std::fopen(tmp.c_str(), "w");
-    if (!fp) err = errno ? errno : EIO;
-    if (fp) {
-      if (std::fwrite(s.data(), 1, s.size(), fp) != s.size()) err = errno ? errno : EIO;
-      if (std::fclose(fp) != 0 && !err) err = errno ? errno : EIO;
-      if (!err && std::rename(tmp.c_str(), xmf_path.c_str()) != 0) err = errno ? errno : EIO;
-      if (err) (void)std::remove(tmp.c_str());
-    }
+    err = WriteReplacing(xmf_path, s);
   }
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
   PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot write XDMF file %s: %s", xmf_path.c_str(), std::strerror(err));
+  PetscFunctionReturn(0);
+}
+
+// -----------------------------------------------------------------------------------------------------
+// WriteXdmfSeries
+// -----------------------------------------------------------------------------------------------------
+
+PetscErrorCode WriteXdmfSeries(MPI_Comm comm, const std::string &dir) {
+  PetscMPIInt rank;
+
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int err = 0; // errno of a failure on rank 0
+  if (rank == 0) {
+    // Snapshot indices present: snap_<digits>.h5 with its snap_<digits>.xmf beside it.
+    std::vector<std::pair<long long, std::string>> snaps;
+    if (DIR *d = opendir(dir.c_str())) {
+      while (const dirent *e = readdir(d)) {
+        const std::string n = e->d_name;
+        if (n.size() <= 8 || n.compare(0, 5, "snap_") != 0 || n.compare(n.size() - 3, 3, ".h5") != 0) continue;
+        const std::string digits = n.substr(5, n.size() - 8);
+        if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+        snaps.emplace_back(std::stoll(digits), n.substr(0, n.size() - 3));
+      }
+      closedir(d);
+    } else err = errno ? errno : EIO;
+    std::sort(snaps.begin(), snaps.end());
+    std::string s;
+    s += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n  <Domain>\n";
+    s += "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto &sn : snaps) {
+      // The grid of the snapshot's own XDMF (WriteXdmf), renamed after the snapshot and indented.
+      FILE *fp = std::fopen((dir + "/" + sn.second + ".xmf").c_str(), "r");
+      if (!fp) continue;
+      std::string x;
+      char buf[4096];
+      for (size_t k; (k = std::fread(buf, 1, sizeof buf, fp)) > 0;) x.append(buf, k);
+      std::fclose(fp);
+      const size_t b = x.find("<Grid "), e = x.rfind("</Grid>");
+      if (b == std::string::npos || e == std::string::npos || e < b) continue;
+      std::string g = x.substr(b, e + 7 - b);
+      const std::string from = "Name=\"particles\"";
+      const size_t nm = g.find(from);
+      if (nm != std::string::npos && nm < g.find('>')) g.replace(nm, from.size(), "Name=\"" + XmlEscape(sn.second) + "\"");
+      std::string ind = "      ";
+      for (char c : g) {
+        ind += c;
+        if (c == '\n') ind += "  ";
+      }
+      s += ind + "\n";
+    }
+    s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+    if (!err) err = WriteReplacing(dir + "/snapshots.xmf", s);
+  }
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot write XDMF series %s/snapshots.xmf: %s", dir.c_str(),
+             std::strerror(err));
   PetscFunctionReturn(0);
 }
 
@@ -707,35 +724,8 @@ PetscErrorCode ReadSnapshot(MPI_Comm comm, const std::string &path, SnapshotData
   PetscCallMPI(MPI_Comm_size(comm, &size));
   H5ErrorSilencer silence;
 
-  // Rank 0 decides whether the file is there and is HDF5, so that all ranks fail alike.
-  int status[2] = {0, 0}; // {0 ok | 1 missing | 2 not a regular file | 3 not HDF5, errno}
-  if (rank == 0) {
-    struct stat st;
-    if (stat(path.c_str(), &st) != 0) status[0] = 1, status[1] = errno;
-    else if (!S_ISREG(st.st_mode)) status[0] = 2;
-    else {
-#if H5_VERSION_GE(1, 12, 0)
-      const htri_t is = H5Fis_accessible(path.c_str(), H5P_DEFAULT);
-#else
-      const htri_t is = H5Fis_hdf5(path.c_str());
-#endif
-      if (is <= 0) status[0] = 3;
-    }
-  }
-  PetscCallMPI(MPI_Bcast(status, 2, MPI_INT, 0, comm));
-  PetscCheck(status[0] != 1, comm, PETSC_ERR_FILE_OPEN, "Snapshot file %s cannot be opened: %s", path.c_str(),
-             std::strerror(status[1]));
-  PetscCheck(status[0] != 2, comm, PETSC_ERR_FILE_OPEN, "Snapshot file %s is not a regular file", path.c_str());
-  PetscCheck(status[0] != 3, comm, PETSC_ERR_FILE_UNEXPECTED,
-             "Snapshot file %s is not an HDF5 file (bad signature or corrupt)", path.c_str());
-
-  H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  SPMHD_H5CALL(comm, PETSC_ERR_LIB, fapl.get(), path, "creating file access property list");
-  SPMHD_H5CALL(comm, PETSC_ERR_LIB, H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL), path,
-               "selecting the MPI-IO driver");
-  H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
-  PetscCheck(file.get() >= 0, comm, PETSC_ERR_FILE_OPEN, "Snapshot file %s: HDF5 cannot open it (corrupt?)",
-             path.c_str());
+  H5Id file;
+  PetscCall(OpenForReading(comm, path, "Snapshot file", &file));
 
   SnapshotData data;
   PetscCall(ReadRootAttributes(comm, path, file.get(), &data.meta));

@@ -37,6 +37,12 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
 PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::string &h5_name, PetscInt64 nglobal,
                          double time, const std::vector<FieldView> &fields);
 
+// Rank 0 (re)writes DIR/snapshots.xmf: one XDMF temporal collection (GridType Collection,
+// CollectionType Temporal) holding the grid of every DIR/snap_NNNNN.xmf whose snap_NNNNN.h5 is
+// present, in index order, each with its own time. Built from the directory, so it stays right
+// after a restart or when snapshots are removed. Collective (every rank returns rank 0's result).
+PetscErrorCode WriteXdmfSeries(MPI_Comm comm, const std::string &dir);
+
 struct SnapshotData {
   SnapshotMeta meta;
   PetscInt64 nglobal = 0;

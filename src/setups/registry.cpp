@@ -18,6 +18,8 @@ PetscErrorCode SetupMHDBlast(SetupContext *);
 PetscErrorCode SetupMagnetisedKH(SetupContext *);
 PetscErrorCode SetupRobertsFlow(SetupContext *);
 PetscErrorCode SetupResistiveDiffusion(SetupContext *);
+PetscErrorCode SetupFile(SetupContext *);
+PetscErrorCode SetupCaller(SetupContext *);
 
 namespace {
 PetscFunctionList g_setups = nullptr;
@@ -41,7 +43,9 @@ PetscErrorCode SetupRegisterAll() {
       {"mhd_blast", SetupMHDBlast},
       {"magnetised_kh", SetupMagnetisedKH},
       {"roberts_flow", SetupRobertsFlow},
-      {"resistive_diffusion", SetupResistiveDiffusion}};
+      {"resistive_diffusion", SetupResistiveDiffusion},
+      {"file", SetupFile},
+      {"caller", SetupCaller}};
   for (const auto &s : list) {
     PetscCall(PetscFunctionListAdd(&g_setups, s.first, s.second));
     g_all.push_back(s.second);

@@ -4,13 +4,29 @@
 #pragma once
 #include <petscsys.h>
 
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "core/sim.hpp"
 
 namespace spmhd {
+
+// Particles made outside spmhd (src/setups/external.cpp): the SWIFT-layout file of -setup file, or
+// the arrays a coupling code hands over with SpmhdSetParticles (-setup caller). This rank's share,
+// any distribution over the ranks; x, v, B, A hold 3 values per particle.
+struct ExternalParticles {
+  std::string source;               // names the origin in messages: "-ic_file F" or "SpmhdSetParticles"
+  PetscBool file = PETSC_FALSE;     // messages name the SWIFT datasets (file) or the SpmhdParticles members
+  PetscInt dim = 3;                 // default dimension (-dim overrides)
+  std::array<PetscReal, 3> lo{{0, 0, 0}}, hi{{1, 1, 1}};  // periodic box along the first dim axes
+  PetscBool has_id = PETSC_FALSE, has_B = PETSC_FALSE, has_A = PETSC_FALSE;
+  std::vector<PetscInt64> id;       // any unique integers forming a contiguous range (shifted to start at 0)
+  std::vector<PetscReal> x, v, m, u, h, B, A;
+  PetscInt Count() const { return (PetscInt)m.size(); }
+};
 
 struct SetupContext {
   enum class Phase { Defaults, Build } phase = Phase::Defaults;
@@ -19,6 +35,7 @@ struct SetupContext {
   Params *par = nullptr;          // dim, kernel, hfact as chosen (Build); dim default may be set (Defaults)
   InitialConditions *ic = nullptr;
   PetscBool dim_set = PETSC_FALSE; // the user gave -dim
+  const ExternalParticles *external = nullptr;  // particles handed over by SpmhdSetParticles (-setup caller)
 };
 using SetupFn = PetscErrorCode (*)(SetupContext *);
 
@@ -79,6 +96,10 @@ struct TubeState {
 // setup names the setup in error messages; with mhd each particle gets its state's B.
 PetscErrorCode ShockTubeBuild(SetupContext *sc, const char *setup, PetscInt nx, PetscInt ny, const TubeState &L,
                               const TubeState &R, PetscReal gamma, PetscBool mhd);
+
+// Defaults (Phase::Defaults) and this rank's initial conditions (Phase::Build) from external
+// particles: a periodic box, ids shifted to 0..N-1, checks that name the offending array.
+PetscErrorCode ExternalParticlesSetup(SetupContext *sc, const ExternalParticles &p, PetscReal t_final);
 
 // Exact field of the circularly polarised Alfven wave of -setup alfven_wave (Toth 2000) at time t:
 // wave vector at angle theta (radians) to the x axis, B_par = 1, amplitude 0.1, v = +B_perp, so
