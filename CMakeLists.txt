@@ -26,16 +26,27 @@ file(GLOB_RECURSE SPMHD_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER SPMHD_LIB_SOURCES EXCLUDE REGEX "/src/(app|render)/")
 
-add_library(spmhd ${SPMHD_LIB_SOURCES})
-target_include_directories(spmhd PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(spmhd PUBLIC PkgConfig::PETSC PkgConfig::HDF5 MPI::MPI_CXX MPI::MPI_C
-                      SUNDIALS::arkode SUNDIALS::nvecpetsc)
-target_compile_options(spmhd PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# libspmhd, static (libspmhd.a: the driver, renderer and tests) and shared (libspmhd.so: Python and
+# the default of the installed package), from one set of position-independent objects.
+add_library(spmhd_objects OBJECT ${SPMHD_LIB_SOURCES})
+set_target_properties(spmhd_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# -fno-semantic-interposition: calls inside the library stay direct (and inlinable) despite -fPIC.
+target_compile_options(spmhd_objects PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-semantic-interposition)
 # No MPI C++ bindings (a consumer linking through spmhd.pc must not need libmpi_cxx).
-target_compile_definitions(spmhd PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+target_compile_definitions(spmhd_objects PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+add_library(spmhd STATIC $<TARGET_OBJECTS:spmhd_objects>)
+add_library(spmhd_shared SHARED $<TARGET_OBJECTS:spmhd_objects>)
+set_target_properties(spmhd PROPERTIES EXPORT_NAME spmhd_static)
+set_target_properties(spmhd_shared PROPERTIES OUTPUT_NAME spmhd EXPORT_NAME spmhd_shared VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+foreach(t spmhd_objects spmhd spmhd_shared)
+  target_include_directories(${t} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${t} PUBLIC PkgConfig::PETSC PkgConfig::HDF5 MPI::MPI_CXX MPI::MPI_C
+                        SUNDIALS::arkode SUNDIALS::nvecpetsc)
+endforeach()
 
 add_executable(spmhd_driver src/app/main.cpp)
 set_target_properties(spmhd_driver PROPERTIES OUTPUT_NAME spmhd)
@@ -51,9 +62,11 @@ add_executable(spmhd_render_exe src/app/render_main.cpp)
 set_target_properties(spmhd_render_exe PROPERTIES OUTPUT_NAME spmhd-render)
 target_link_libraries(spmhd_render_exe PRIVATE spmhd_render)
 
-# Install: headers, library, driver, CMake package (find_package(spmhd) -> spmhd::spmhd) and spmhd.pc.
+# Install: headers, both libraries, driver, CMake package (find_package(spmhd) -> spmhd::spmhd, the
+# shared library, or the static one with spmhd_USE_STATIC_LIBS; spmhd::spmhd_shared and
+# spmhd::spmhd_static by name) and spmhd.pc (shared) / spmhd-static.pc.
 set(SPMHD_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/spmhd)
-install(TARGETS spmhd EXPORT spmhdTargets
+install(TARGETS spmhd spmhd_shared EXPORT spmhdTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS spmhd_driver RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/spmhd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -62,12 +75,58 @@ configure_package_config_file(cmake/spmhdConfig.cmake.in ${CMAKE_BINARY_DIR}/spm
                               INSTALL_DESTINATION ${SPMHD_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/spmhdConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/spmhdConfig.cmake ${CMAKE_BINARY_DIR}/spmhdConfigVersion.cmake DESTINATION ${SPMHD_CMAKE_DIR})
-# spmhd.pc finds the prefix from its own location, so it is right for any --prefix.
+# The .pc files find the prefix from their own location, so they are right for any --prefix.
 file(RELATIVE_PATH SPMHD_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
 string(REGEX REPLACE "/$" "" SPMHD_PC_TO_PREFIX ${SPMHD_PC_TO_PREFIX})
-configure_file(cmake/spmhd.pc.in ${CMAKE_BINARY_DIR}/spmhd.pc.in @ONLY)
-file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/spmhd.pc INPUT ${CMAKE_BINARY_DIR}/spmhd.pc.in)
-install(FILES ${CMAKE_BINARY_DIR}/spmhd.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+foreach(kind shared static)
+  if(kind STREQUAL "shared")
+    set(SPMHD_PC_NAME spmhd)
+    set(SPMHD_PC_DESC "")
+    set(SPMHD_PC_LIB "-L\${libdir} -Wl,-rpath,\${libdir} -lspmhd")
+  else()
+    set(SPMHD_PC_NAME spmhd-static)
+    set(SPMHD_PC_DESC " (static library)")
+    set(SPMHD_PC_LIB "\${libdir}/libspmhd.a")
+  endif()
+  configure_file(cmake/spmhd.pc.in ${CMAKE_BINARY_DIR}/${SPMHD_PC_NAME}.pc.in @ONLY)
+  file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/${SPMHD_PC_NAME}.pc INPUT ${CMAKE_BINARY_DIR}/${SPMHD_PC_NAME}.pc.in)
+  install(FILES ${CMAKE_BINARY_DIR}/${SPMHD_PC_NAME}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endforeach()
+
+# Python package spmhd (python/): needs a python3 with numpy, h5py, pybind11 and petsc4py (Debian's
+# python3-* packages, scripts/install-deps.sh). The first interpreter that imports them: the given
+# Python3_EXECUTABLE, else python3 on PATH, else /usr/bin/python3.
+option(SPMHD_PYTHON "Build the Python package spmhd" ON)
+set(SPMHD_HAVE_PYTHON OFF)
+if(SPMHD_PYTHON)
+  set(_spmhd_py_check "import numpy, h5py, pybind11, petsc4py; print(pybind11.get_include()); print(petsc4py.get_include())")
+  set(_spmhd_py_candidates ${Python3_EXECUTABLE})
+  if(NOT Python3_EXECUTABLE)
+    find_program(_spmhd_path_python3 python3)
+    set(_spmhd_py_candidates ${_spmhd_path_python3} /usr/bin/python3)
+  endif()
+  foreach(py IN LISTS _spmhd_py_candidates)
+    execute_process(COMMAND ${py} -c "${_spmhd_py_check}" OUTPUT_VARIABLE _spmhd_py_out RESULT_VARIABLE _spmhd_py_rc
+                    ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(_spmhd_py_rc EQUAL 0)
+      set(Python3_EXECUTABLE ${py} CACHE FILEPATH "Python interpreter of the spmhd package" FORCE)
+      break()
+    endif()
+  endforeach()
+  if(_spmhd_py_rc EQUAL 0)
+    find_package(Python3 COMPONENTS Interpreter Development.Module)
+  endif()
+  if(_spmhd_py_rc EQUAL 0 AND Python3_FOUND)
+    string(REPLACE "\n" ";" _spmhd_py_out "${_spmhd_py_out}")
+    list(GET _spmhd_py_out 0 SPMHD_PYBIND11_INCLUDE)
+    list(GET _spmhd_py_out 1 SPMHD_PETSC4PY_INCLUDE)
+    add_subdirectory(python)
+    set(SPMHD_HAVE_PYTHON ON)
+  else()
+    message(WARNING "spmhd: the Python package is not built: no python3 with numpy, h5py, pybind11 and petsc4py "
+                    "(bash scripts/install-deps.sh installs them)")
+  endif()
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

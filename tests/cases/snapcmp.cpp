@@ -3,6 +3,7 @@
 //   snapcmp const A.h5 FIELD VALUE TOL            max |f - VALUE| / |VALUE| over particles <= TOL
 //   snapcmp region A.h5 FIELD COMP XMIN XMAX VALUE TOL   the same over particles with XMIN <= x <= XMAX
 //   snapcmp maxabs A.h5 FIELD COMP                 prints max |f[COMP]| over particles
+//   snapcmp time A.h5                              prints the snapshot's time attribute (%.17g)
 //   snapcmp divb A.h5                              prints mean and max over particles of h|div B| / max|B|
 //                                                  (normalised by the largest field: fields with compact support)
 //   snapcmp unchanged A.h5 B.h5 FIELD COMP XMIN XMAX TOL   particles with XMIN <= x_B <= XMAX have
@@ -111,6 +112,10 @@ int main(int argc, char **argv) {
     double mx = 0;
     for (PetscInt p = 0; p < a.nlocal; ++p) mx = std::max(mx, std::fabs(a.fields[k][p * nc + comp]));
     std::printf("%.9e\n", mx);
+  } else if (mode == "time" && argc == 3) {
+    spmhd::io::SnapshotData a;
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
+    std::printf("%.17g\n", a.meta.time);
   } else if (mode == "divb" && argc == 3) {
     spmhd::io::SnapshotData a;
     PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
