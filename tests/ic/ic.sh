@@ -73,22 +73,27 @@ for name, edit in edits.items():
 PY
   expect() { # expect TEXT NP command...: non-zero exit, one line naming TEXT
     local text=$1 np=$2; shift 2
-    if $MPI -n $np "$@" > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
+    if $MPI -n $np "$@" < /dev/null > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
     local line; line=$(grep -m1 "spmhd: error:" $W/o)
     if [[ "$line" == *"$text"* ]]; then echo "ok   $line"; else echo "FAIL no '$text' in: $line"; cat $W/o; fail=1; fi
   }
   R="-t_final 0.1 -output_dir $W/x"
-  expect "-ic_file $W/nomass.h5: dataset /PartType0/Masses is missing" 1 $BIN -setup file -ic_file $W/nomass.h5 $R
-  expect "-ic_file $W/rows.h5: dataset /PartType0/Velocities has 255 rows" 1 $BIN -setup file -ic_file $W/rows.h5 $R
-  expect "-ic_file $W/cols.h5: dataset /PartType0/Coordinates has 2 columns (expected 3)" 1 $BIN -setup file -ic_file $W/cols.h5 $R
-  expect "-ic_file $W/dupid.h5: dataset /PartType0/ParticleIDs holds duplicates" 2 $BIN -setup file -ic_file $W/dupid.h5 $R
-  expect "-ic_file $W/gapid.h5: dataset /PartType0/ParticleIDs do not form one contiguous range" 2 $BIN -setup file -ic_file $W/gapid.h5 $R
-  expect "-ic_file $W/nobox.h5: /Header attribute BoxSize is missing" 1 $BIN -setup file -ic_file $W/nobox.h5 $R
-  expect "-ic_file $W/negmass.h5: dataset /PartType0/Masses is out of range" 2 $BIN -setup file -ic_file $W/negmass.h5 $R
-  expect "Flag_Entropy_ICs" 1 $BIN -setup file -ic_file $W/entropy.h5 $R
-  expect "PeriodicBoundariesOn is 0" 1 $BIN -setup file -ic_file $W/openbox.h5 $R
-  expect "NumPart_Total says 100" 1 $BIN -setup file -ic_file $W/numpart.h5 $R
-  expect "-ic_file $W/noB.h5: -mhd_formulation b needs the magnetic field (dataset /PartType0/MagneticFluxDensities)" 1 $BIN -setup file -ic_file $W/noB.h5 $R
+  # NP FILE MESSAGE: -setup file -ic_file FILE.h5 on NP ranks fails with "-ic_file FILE.h5: MESSAGE".
+  while read -r np name text; do
+    expect "-ic_file $W/$name.h5: $text" $np $BIN -setup file -ic_file $W/$name.h5 $R
+  done <<'TABLE'
+1 nomass dataset /PartType0/Masses is missing
+1 rows dataset /PartType0/Velocities has 255 rows
+1 cols dataset /PartType0/Coordinates has 2 columns (expected 3)
+2 dupid dataset /PartType0/ParticleIDs holds duplicates
+2 gapid dataset /PartType0/ParticleIDs do not form one contiguous range
+1 nobox /Header attribute BoxSize is missing
+2 negmass dataset /PartType0/Masses is out of range
+1 entropy /Header attribute Flag_Entropy_ICs is set
+1 openbox /RuntimePars attribute PeriodicBoundariesOn is 0
+1 numpart dataset /PartType0/Coordinates has 256 rows but /Header attribute NumPart_Total says 100
+1 noB -mhd_formulation b needs the magnetic field (dataset /PartType0/MagneticFluxDensities)
+TABLE
   expect "-ic_file $W/missing.h5 cannot be opened" 1 $BIN -setup file -ic_file $W/missing.h5 $R
   expect "give -t_final" 1 $BIN -setup file -ic_file $W/ot.h5 -output_dir $W/x
   expect "-setup file needs -ic_file" 1 $BIN -setup file -t_final 0.1 -output_dir $W/x
