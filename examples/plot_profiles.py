@@ -7,7 +7,7 @@
 SNAPSHOT is a snap_*.h5 file or a directory (its last snap_*.h5). The particles are read with h5py;
 the interpolated profile and, with --reference sod, the exact Riemann solution (Toro 2009) come from
 `spmhd-render --profile AXIS` (CSV: coordinate, value). --ref-csv overlays any CSV of the same form.
-Needs Debian's python3-matplotlib and python3-h5py (`bash scripts/install-deps.sh --plot`).
+Needs Debian's python3-matplotlib and python3-h5py (`bash scripts/install-deps.sh`).
 """
 import argparse
 import csv

@@ -4,7 +4,7 @@
 # to one e-folding for each eta, once with the explicit Ohmic term (dt limited by C h^2/eta) and
 # once per implicit scheme, and writes a table of steps, RHS evaluations, linear iterations,
 # wall time and the error against the exact solution (CSV + Markdown), plus a PNG plot of wall time
-# and error against eta when python3-matplotlib is installed (scripts/install-deps.sh --plot).
+# and error against eta when python3-matplotlib is installed (scripts/install-deps.sh).
 #
 # usage: examples/resistive_study.sh [-o DIR] [-n RANKS] [-b BUILD] [-s "SCHEMES"] [-e "ETA ..."] [-- extra spmhd options]
 #   SCHEMES: any of explicit cn be arkimex arkode_imex (default "explicit cn arkimex arkode_imex")
@@ -85,6 +85,6 @@ ax[0].legend(); fig.tight_layout(); fig.savefig(sys.argv[2], dpi=120)
 print("wrote", sys.argv[2])
 PY
 else
-  echo "resistive_study: python3-matplotlib not installed; no PNG (scripts/install-deps.sh --plot installs it)"
+  echo "resistive_study: python3-matplotlib not installed; no PNG (scripts/install-deps.sh installs it)"
 fi
 echo "wrote $csv and $md"

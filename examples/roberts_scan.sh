@@ -47,7 +47,7 @@ md=$DIR/growth_rates.md
   tail -n +2 "$csv" | awk -F, '{printf "| %s | %s | %s | %s |\n", $1, $2, $3, $4}'
 } > "$md"
 echo "wrote $csv and $md"
-# Debian's interpreter first (scripts/install-deps.sh --plot installs matplotlib for it).
+# Debian's interpreter first (scripts/install-deps.sh installs matplotlib for it).
 py=$(command -v /usr/bin/python3 || command -v python3 || true)
 if [ -n "$py" ] && "$py" -c "import matplotlib" 2> /dev/null; then
   "$py" - "$csv" "$DIR/growth_rates.png" <<'PY'

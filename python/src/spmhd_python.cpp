@@ -52,7 +52,9 @@ class Module {
  public:
   explicit Module(py::object comm) { Check(SpmhdCreate(PyPetscComm_Get(comm.ptr()), &s_)); }
   ~Module() {
-    if (!s_) return;
+    PetscBool finalized = PETSC_TRUE;
+    (void)PetscFinalized(&finalized);
+    if (!s_ || finalized) return;  // at interpreter exit petsc4py may have finalized PETSc already
     if (U_) (void)SpmhdDestroyStateVec(s_, &U_);
     (void)SpmhdDestroy(&s_);
   }

@@ -15,6 +15,7 @@ OT="-options_file $S/options/orszag_tang.opts -nx 32 -max_steps 10 -quiet"
 W=$(mktemp -d /tmp/spmhd-ic-$T.XXXXXX); trap 'rm -rf "$W"' EXIT
 fail=0
 run() { "$@" > "$W/log" 2>&1 || { echo "FAIL command: $*"; cat "$W/log"; exit 1; }; }
+on() { local n=$1; shift; if [ "$n" = 1 ]; then "$@"; else $MPI -n "$n" "$@"; fi; }  # on NP command...: 1 rank without mpiexec
 same() { # same LABEL A.h5 B.h5 FIELDS: bit-identical fields
   $CMP diff "$2" "$3" "$4" 0 | sed "s/^/[$1] /" || fail=1
 }
@@ -25,10 +26,10 @@ orszag_tang)
   run $PY $S/examples/ics/orszag_tang_ic.py --nx 32 -o $W/ot.h5
   run $PY $S/examples/ics/orszag_tang_ic.py --nx 16 --nz 4 -o $W/ot3.h5
   for n in 1 2; do
-    run $MPI -n $n $BIN $OT -output_dir $W/ref$n
-    run $MPI -n $n $BIN $OT -setup file -ic_file $W/ot.h5 -output_dir $W/f$n
+    run on $n $BIN $OT -output_dir $W/ref$n
+    run on $n $BIN $OT -setup file -ic_file $W/ot.h5 -output_dir $W/f$n
     same "-setup file, orszag_tang.opts np=$n" $W/ref$n/snap_00001.h5 $W/f$n/snap_00001.h5 $ALL,psi
-    run $MPI -n $n $API -api_ic $W/ot.h5 $OT -setup caller -output_dir $W/a$n
+    run on $n $API -api_ic $W/ot.h5 $OT -setup caller -output_dir $W/a$n
     same "SpmhdSetParticles, orszag_tang.opts np=$n" $W/ref$n/snap_00001.h5 $W/a$n/snap_00001.h5 $ALL,psi
   done
   C="-nx 32 -mhd_formulation vector_potential -max_steps 10 -t_final 0.5 -quiet"
@@ -73,7 +74,7 @@ for name, edit in edits.items():
 PY
   expect() { # expect TEXT NP command...: non-zero exit, one line naming TEXT
     local text=$1 np=$2; shift 2
-    if $MPI -n $np "$@" < /dev/null > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
+    if on $np "$@" < /dev/null > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
     local line; line=$(grep -m1 "spmhd: error:" $W/o)
     if [[ "$line" == *"$text"* ]]; then echo "ok   $line"; else echo "FAIL no '$text' in: $line"; cat $W/o; fail=1; fi
   }
