@@ -7,6 +7,7 @@
 #include <petscts.h>
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@
 #include "stepping/stepper.hpp"
 
 namespace spmhd {
+
+struct ExternalParticles;
 
 // Initial conditions produced by a setup: particles on this rank (any split; migration sorts it).
 struct InitialConditions {
@@ -38,6 +41,7 @@ struct InitialConditions {
   KinematicFlow kinematic = KinematicFlow::None;  // the setup's default -kinematic_flow
   std::vector<PetscInt> flag;            // 1: fixed boundary particle
   PetscInt64 id_offset = 0;              // global id of this rank's first particle
+  std::vector<PetscInt64> gid;           // global ids, where the setup gives them (else id_offset + index)
   // Exact magnetic field B(x, t) where the setup has one (for the error line at the end of a run).
   std::function<void(const PetscReal x[3], PetscReal t, PetscReal B[3])> exact_B;
   PetscInt Count() const { return (PetscInt)m.size(); }
@@ -82,6 +86,11 @@ class Sim {
   PetscErrorCode BuildHalo() { return rhs_.BuildHalo(); }
   PetscErrorCode WriteSnapshot(const std::string &path) { return out_.WriteSnapshot(path); }
   void SetExternalForce(ExternalForce f, void *ctx) { rhs_.SetExternalForce(f, ctx); }
+  // Particles from a coupling code (-setup caller, before SetFromOptions).
+  void SetExternalParticles(std::shared_ptr<const ExternalParticles> p) {
+    external_ = std::move(p);
+    m_.setup = "caller";
+  }
 
   // Access for the coupling API, tests and output.
   MPI_Comm Comm() const { return m_.comm; }
@@ -113,6 +122,7 @@ class Sim {
   Stepper st_{m_, rhs_, resist_};
   Output out_{m_, rhs_, st_};
   PetscBool restarted_ = PETSC_FALSE;
+  std::shared_ptr<const ExternalParticles> external_;  // SpmhdSetParticles
 };
 
 }  // namespace spmhd

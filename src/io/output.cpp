@@ -157,6 +157,7 @@ PetscErrorCode Output::WriteNext() {
   char name[64];
   std::snprintf(name, sizeof(name), "snap_%05d.h5", (int)output_index_++);
   PetscCall(WriteSnapshot(m_.ctl.output_dir + "/" + name));
+  PetscCall(io::WriteXdmfSeries(m_.comm, m_.ctl.output_dir));
   PetscFunctionReturn(0);
 }
 
