@@ -508,6 +508,60 @@ roberts_dynamo)
   done
   check "relative difference of the rates, nx = 8 vs 10" $(awk -v a=${S[8]} -v b=${S[10]} 'BEGIN{d=(a-b)/b; print d<0?-d:d}') "<" 0.1
   ;;
+roberts_reference)
+  # The independent reference (reference/roberts_eigen.cpp, Fourier-Galerkin eigenvalues of
+  # curl(v x B) + eta Laplacian(B) for the Roberts flow), first on its own:
+  # U0 = 0: the rates are -eta |q|^2 of the lowest mode, q = (0, 0, k_z) for m + n even (-eta k_z^2)
+  # and (k, 0, k_z) for m + n odd (-eta (k^2 + k_z^2)), to round-off.
+  REF=$B/bin/roberts-reference
+  refrate() { sed -n 's/^field growth rate: Re s = \([^ ]*\).*/\1/p' $W/log; }
+  run $REF -u0 0 -eta 0.3 -kz 0.5 -N 4; check "pure diffusion, even class: Re s + eta kz^2" $(awk -v s=$(refrate) 'BEGIN{d=s+0.3*0.25; print d<0?-d:d}') "<" 1e-12
+  run $REF -u0 0 -eta 0.3 -kz 0.5 -N 4 -parity odd; check "pure diffusion, odd class: Re s + eta (k^2 + kz^2)" $(awk -v s=$(refrate) 'BEGIN{d=s+0.3*1.25; print d<0?-d:d}') "<" 1e-12
+  # Rm -> 0 (U0 = 1e-2, eta = k = 1): second-order perturbation theory about the mean field (the
+  # fluctuation b = [(B.grad)v - i k_z v_z B]/(2 eta k^2) of the (+-1, +-1) modes, its EMF <v x b>) gives
+  # Re s = -eta k_z^2 + (U0^2/(2 eta k^2)) (k_z k/sqrt(2) - k_z^2/2) + O(U0^4): the alpha effect
+  # U0^2/(2 sqrt(2) eta k) less a turbulent diffusivity. Relative error of the O(U0^2) part: 1.5e-5 measured.
+  run $REF -u0 1e-2 -eta 1 -kz 0.5 -N 4
+  check "low-Rm alpha effect: relative error of (Re s + eta kz^2)" $(awk -v s=$(refrate) 'BEGIN{a=0.5e-4*(0.5/sqrt(2)-0.125); d=(s+0.25-a)/a; print d<0?-d:d}') "<" 1e-3
+  # Fourier truncation at Rm = 5, k_z = 0.5: |s(N) - s(10)| = 1.0e-3, 1.3e-5, 7.0e-8 at N = 4, 6, 8.
+  declare -A R
+  for N in 4 6 8 10; do run $REF -kz 0.5 -rm 5 -N $N; R[$N]=$(refrate); done
+  check "truncation error N = 6" $(awk -v a=${R[6]} -v b=${R[10]} 'BEGIN{d=a-b; print d<0?-d:d}') "<" 1e-4
+  check "truncation error N = 8" $(awk -v a=${R[8]} -v b=${R[10]} 'BEGIN{d=a-b; print d<0?-d:d}') "<" 1e-6
+  check "truncation error shrinks, (N = 4 / N = 8)^2" $(awk -v a=${R[4]} -v b=${R[8]} -v c=${R[10]} 'BEGIN{print (a-c)^2/((b-c)^2+1e-300)}') ">" 100
+  # SPH (options/roberts_flow.opts at its nx 12, fit from t = 10; t_final 20: the local rate is
+  # constant to 1e-3 from t = 11) against the reference E_mag rate 2 Re s at Rm = 5
+  # (reference 0.21416, 0.27827, 0.16687 at k_z = 0.3, 0.5, 0.8). Measured SPH: 0.2200 (+2.7%),
+  # 0.2746 (-1.3%), 0.1485 (-11%). k_z = 0.8 misses 5% at nx 12: the error is the resolution, second
+  # order (s = 0.1251, 0.1485, 0.1566 at nx 8, 12, 16; errors 0.042, 0.018, 0.010), and the Richardson
+  # extrapolation of nx 8 and 12 (order 2) lands on the reference (0.1672, +0.2%); that is asserted.
+  O="-options_file $(dirname $0)/../../options/roberts_flow.opts -t_final 20 -output_dt 0 -quiet"
+  rate() { sed -n 's/^growth rate of E_mag: s = \([^ ]*\).*/\1/p' $W/log; }
+  declare -A REFS
+  for kz in 0.3 0.5 0.8; do run $REF -kz $kz -rm 5; REFS[$kz]=$(sed -n 's/.*E_mag growth rate: \([^ ]*\).*/\1/p' $W/log); done
+  declare -A SR
+  for kz in 0.3 0.5 0.8; do
+    run $MPI -n 2 $BIN $O -roberts_kz $kz -output_dir $W/s$kz
+    SR[$kz]=$(rate)
+  done
+  for kz in 0.3 0.5; do
+    check "SPH vs reference E_mag rate, Rm = 5, k_z = $kz (SPH ${SR[$kz]}, reference ${REFS[$kz]}): relative difference" \
+      $(awk -v a=${SR[$kz]} -v b=${REFS[$kz]} 'BEGIN{d=(a-b)/b; print d<0?-d:d}') "<" 0.05
+  done
+  run $MPI -n 2 $BIN $O -roberts_kz 0.8 -nx 8 -output_dir $W/s8
+  s8=$(rate)
+  check "k_z = 0.8: SPH error nx 8 / nx 12 (order 2: 2.25)" $(awk -v a=$s8 -v b=${SR[0.8]} -v r=${REFS[0.8]} 'BEGIN{print (r-a)/(r-b)}') ">" 1.8
+  check "k_z = 0.8: Richardson (nx 8, 12) vs reference ${REFS[0.8]}: relative difference" \
+    $(awk -v a=$s8 -v b=${SR[0.8]} -v r=${REFS[0.8]} 'BEGIN{x=b+(b-a)/1.25; d=(x-r)/r; print d<0?-d:d}') "<" 0.02
+  # Critical Rm at k_z = 0.5: reference 1.74672 (bisection of the eigenvalue). SPH at nx 12: s = -0.0809
+  # and +0.0448 at Rm = 1.5 and 2 (reference -0.0703, +0.0557); their linear zero, 1.822, is +4.3%.
+  run $REF -kz 0.5 -rm_critical -N 6
+  rc=$(sed -n 's/^critical Rm: \([^ ]*\).*/\1/p' $W/log)
+  run $MPI -n 2 $BIN $O -mhd_eta 0.6666666667 -output_dir $W/c1; s1=$(rate)
+  run $MPI -n 2 $BIN $O -mhd_eta 0.5 -output_dir $W/c2; s2=$(rate)
+  check "critical Rm at k_z = 0.5, SPH (zero of s between Rm 1.5 and 2) vs reference $rc: relative difference" \
+    $(awk -v a=$s1 -v b=$s2 -v r=$rc 'BEGIN{x=1.5+0.5*(-a)/(b-a); d=(x-r)/r; print d<0?-d:d}') "<" 0.1
+  ;;
 potentials_options)
   # The formulation and kinematic options and values are in -help; unknown values, incompatible
   # combinations and a setup without Euler potentials exit non-zero naming the option (and setup).
