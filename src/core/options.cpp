@@ -182,9 +182,9 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCall(PetscOptionsReal("-roberts_u0", "Roberts flow amplitude U0", "", kp.u0, &kp.u0, nullptr));
   PetscCall(PetscOptionsReal("-roberts_k", "Roberts flow wavenumber k (cells of side pi/k)", "", kp.k, &kp.k, nullptr));
   PetscOptionsEnd();
-  PetscCheck(kp.flow == KinematicFlow::None || !kp.fixed || mp.formulation != Formulation::B || !mp.on, comm_, PETSC_ERR_ARG_INCOMP,
-             "-kinematic_particles fixed needs -mhd_formulation vector_potential or euler_potentials (the B induction is Lagrangian); "
-             "use -kinematic_particles moving with -mhd_formulation b");
+  PetscCheck(kp.flow == KinematicFlow::None || !kp.fixed || mp.formulation != Formulation::B || !mp.on || mp.induction == Induction::B, comm_,
+             PETSC_ERR_ARG_INCOMP,
+             "-kinematic_particles fixed with -mhd_formulation b needs -mhd_induction b (the Eulerian induction has no B/rho form)");
   PetscCheck(kp.k > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-roberts_k must be positive (got %g)", (double)kp.k);
   const bool potentials = mp.formulation != Formulation::B;
   PetscCheck(!(gauge_set || vp_smooth_set) || mp.formulation == Formulation::VectorPotential, comm_, PETSC_ERR_ARG_INCOMP,
@@ -192,10 +192,11 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCheck(!ep_diss_set || mp.formulation == Formulation::EulerPotentials, comm_, PETSC_ERR_ARG_INCOMP,
              "-mhd_ep_diss needs -mhd_formulation euler_potentials");
   PetscCheck(mp.ep_diss >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_ep_diss must be >= 0 (got %g)", (double)mp.ep_diss);
-  PetscCheck(!potentials || (mp.cleaning == Cleaning::None && mp.ar == ArSwitch::None && mp.induction == Induction::B && mp.smooth_every == 0),
-             comm_, PETSC_ERR_ARG_INCOMP,
-             "-mhd_formulation %s: -mhd_cleaning, -mhd_ar, -mhd_induction and -mhd_smooth_every act on the B slot of -mhd_formulation b (B is not integrated here)",
+  PetscCheck(!potentials || (mp.cleaning == Cleaning::None && mp.induction == Induction::B && mp.smooth_every == 0), comm_, PETSC_ERR_ARG_INCOMP,
+             "-mhd_formulation %s: -mhd_cleaning, -mhd_induction and -mhd_smooth_every act on the B slot of -mhd_formulation b (B is not integrated here)",
              kFormulationNames[fm]);
+  PetscCheck(mp.formulation != Formulation::EulerPotentials || mp.ar == ArSwitch::None, comm_, PETSC_ERR_ARG_INCOMP,
+             "-mhd_ar with -mhd_formulation euler_potentials: use -mhd_ep_diss (the Euler potentials' own dissipation)");
   ResistParams &rp = mp.resist;
   PetscOptionsBegin(comm_, nullptr, "spmhd physical resistivity", "Resistivity");
   PetscCall(PetscOptionsReal("-mhd_eta", "Ohmic resistivity eta (dB/dt = eta Laplacian B)", "", rp.eta, &rp.eta, nullptr));

@@ -367,7 +367,7 @@ PetscErrorCode Sim::WriteSnapshot(const std::string &path) {
     fields.push_back({"divB", 1, divB.data()});
     fields.push_back({"curlB", 3, curlB.data()});
     fields.push_back({"divB_err", 1, err.data()});
-    if (par_.mhd.ar == ArSwitch::TP13) {
+    if (par_.mhd.ar == ArSwitch::TP13 && par_.mhd.formulation == Formulation::B) {
       alphaB.resize(n);
       for (PetscInt p = 0; p < n; ++p) alphaB[p] = lp_.Q(p, qAlphaB);
       fields.push_back({"alphaB", 1, alphaB.data()});

@@ -9,6 +9,12 @@ namespace spmhd {
 
 namespace {
 
+inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c[3]) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 // ---- b: the direct-B scheme (induction equation in the force pass) ----
 void SlotsB(const Params &par, StateLayout *lay) {
   lay->iB = lay->Add(par.mhd.induction == Induction::B ? "B" : "B_over_rho", 3);
@@ -19,19 +25,51 @@ PetscErrorCode FieldB(const Params &par, const StateLayout &lay, const Neighbour
   MhdFillFields(par, lay, 0, lp.nown, lp);
   return 0;
 }
-PetscErrorCode RatesB(const Params &, const StateLayout &, const NeighbourList &, const LocalParticles &, PetscReal *) { return 0; }
+// Fixed particles (-kinematic_particles fixed): the Eulerian kinematic induction dB/dt|_x = curl(v x B) (the force pass
+// leaves the Lagrangian induction out), with E = v x B by the same SPH difference operator as curl A:
+//   dB_i/dt = (1/(Omega_i rho_i)) sum_j m_j (E_i - E_j) x grad_i W_ij(h_i),
+// so that on fixed particles it is the rate of curl A' of the vector potential (whose dA/dt|_x = v x B - grad phi).
+// psi (or psi/c_h) is advected, d psi/dt|_x = d psi/dt - v.grad psi, so the cleaning equations hold in Eulerian form.
+template <class K>
+PetscErrorCode EulerianBT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp, PetscReal *rates) {
+  PetscFunctionBegin;
+  const PetscInt nv = lay.nvar, iv = lay.iv;
+  const bool cleaning = lay.ipsi >= 0, constrained = par.mhd.cleaning == Cleaning::Constrained;
+  const PetscReal psiscale = constrained ? (lp.ch > 0 ? 1.0 / lp.ch : 0.0) : 1.0;
+  for (PetscInt i = 0; i < lp.nown; ++i) {
+    if (lp.Q(i, qFlag) != 0) continue;
+    const PetscReal *vi = &lp.S[i * nv + iv];
+    PetscReal Ei[3], curl[3] = {0, 0, 0}, advpsi = 0;
+    Cross(vi, lp.Bv(i), Ei);
+    GatherPairs<K>(par, nl, lp, i, [&](PetscInt j, PetscReal r, const PetscReal *dx, PetscReal F, PetscReal) {
+      PetscReal Ej[3], dE[3], c[3];
+      Cross(&lp.S[j * nv + iv], lp.Bv(j), Ej);
+      for (int l = 0; l < 3; ++l) dE[l] = Ei[l] - Ej[l];
+      Cross(dE, dx, c);
+      const PetscReal w = lp.Q(j, qM) * F / r;
+      for (int l = 0; l < 3; ++l) curl[l] += w * c[l];
+      if (cleaning) advpsi += w * (vi[0] * dx[0] + vi[1] * dx[1] + vi[2] * dx[2]) * (lp.psi[i] - lp.psi[j]);
+    });
+    const PetscReal norm = 1.0 / (lp.Q(i, qOmega) * lp.Q(i, qRho));
+    PetscReal *Fi = rates + i * nv;
+    for (int l = 0; l < 3; ++l) Fi[lay.iB + l] += norm * curl[l];
+    if (cleaning) Fi[lay.ipsi] += norm * advpsi * psiscale;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RatesB(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp, PetscReal *rates) {
+  PetscFunctionBegin;
+  if (par.kin.flow != KinematicFlow::None && par.kin.fixed)
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return EulerianBT<decltype(k)>(par, lay, nl, lp, rates); }));
+  PetscFunctionReturn(0);
+}
 
 // Resizes the B / psi / rate work arrays of a potential formulation (psi stays 0: no cleaning).
 void PotentialArrays(LocalParticles &lp) {
   if ((PetscInt)lp.B.size() < 3 * lp.nloc) lp.B.resize(3 * lp.nloc);
   lp.psi.assign(lp.nloc, 0.0);
   lp.prate.assign(4 * lp.nown, 0.0);
-}
-
-inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c[3]) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
 // ---- vector_potential ----
@@ -106,8 +144,57 @@ PetscErrorCode FieldVP(const Params &par, const StateLayout &lay, const Neighbou
   PetscFunctionReturn(0);
 }
 
-// dA'/dt from prate; pseudo-Lorenz gauge d phi/dt = -(c_h^2 div A + c_h phi/h) (Stasyszyn & Elstner 2015, eq. 7).
-PetscErrorCode RatesVP(const Params &par, const StateLayout &lay, const NeighbourList &, const LocalParticles &lp, PetscReal *rates) {
+// -mhd_ar on the vector potential: the artificial resistivity of the B scheme (Price et al. 2018, eq. 182) acting on A'
+// (eta_art Laplacian A is the Coulomb-gauge form of eta_art Laplacian B), in gather form,
+//   dA'_i/dt += (rho_i/2) alpha_B,i sum_j m_j v_sig,B (A'_i - A'_j) F_i/(Omega_i rhobar_ij^2),
+// with its Ohmic heating from B = curl A,
+//   du_i/dt -= (alpha_B,i/(4 mu0)) sum_j m_j v_sig,B |B_i - B_j|^2 F_i/(Omega_i rhobar_ij^2),
+// v_sig,B = |v_ij x r_hat|, F_i = dW/dr(h_i) <= 0. alpha_B,i = -mhd_ar_alpha (const) or the Tricco & Price (2013)
+// switch min(h_i |grad B|_i/|B_i|, -mhd_ar_alpha) (tp13) with grad B by the difference gradient of B = curl A.
+template <class K>
+PetscErrorCode DissipationVPT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp, PetscReal *rates) {
+  PetscFunctionBegin;
+  const PetscInt nv = lay.nvar, iA = lay.iA, iv = lay.iv, iu = lay.iu;
+  const bool tp13 = par.mhd.ar == ArSwitch::TP13, heat = par.eos == Eos::Adiabatic && iu >= 0;
+  for (PetscInt i = 0; i < lp.nown; ++i) {
+    if (lp.Q(i, qFlag) != 0) continue;
+    const PetscReal *si = &lp.S[i * nv], *Bi = lp.Bv(i), rhoi = lp.Q(i, qRho), Oi = lp.Q(i, qOmega);
+    PetscReal sA[3] = {0, 0, 0}, sheat = 0, gB[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    GatherPairs<K>(par, nl, lp, i, [&](PetscInt j, PetscReal r, const PetscReal *dx, PetscReal F, PetscReal) {
+      const PetscReal *sj = &lp.S[j * nv], *Bj = lp.Bv(j);
+      const PetscReal dv[3] = {si[iv] - sj[iv], si[iv + 1] - sj[iv + 1], si[iv + 2] - sj[iv + 2]};
+      PetscReal c[3], dB[3] = {Bi[0] - Bj[0], Bi[1] - Bj[1], Bi[2] - Bj[2]};
+      Cross(dv, dx, c);
+      const PetscReal vsig = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) / r;
+      const PetscReal rhobar = 0.5 * (rhoi + lp.Q(j, qRho));
+      const PetscReal w = lp.Q(j, qM) * vsig * F / (Oi * rhobar * rhobar);
+      for (int l = 0; l < 3; ++l) sA[l] += w * (si[iA + l] - sj[iA + l]);
+      sheat += w * (dB[0] * dB[0] + dB[1] * dB[1] + dB[2] * dB[2]);
+      if (tp13) {
+        const PetscReal g = lp.Q(j, qM) * F / r;
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l < 3; ++l) gB[k][l] += g * dx[k] * dB[l];
+      }
+    });
+    PetscReal alphaB = par.mhd.ar_alpha;
+    if (tp13) {
+      PetscReal g2 = 0;
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) g2 += gB[k][l] * gB[k][l];
+      const PetscReal Bmag = std::sqrt(Bi[0] * Bi[0] + Bi[1] * Bi[1] + Bi[2] * Bi[2]);
+      if (Bmag > 0) alphaB = std::min(alphaB, lp.Q(i, qH) * std::sqrt(g2) / (Oi * rhoi * Bmag));
+    }
+    PetscReal *Fi = rates + i * nv;
+    for (int l = 0; l < 3; ++l) Fi[iA + l] += 0.5 * rhoi * alphaB * sA[l];
+    if (heat) Fi[iu] -= 0.25 * alphaB * sheat / par.mhd.mu0;
+  }
+  PetscFunctionReturn(0);
+}
+
+// dA'/dt from prate; pseudo-Lorenz gauge d phi/dt = -(c_h^2 div A + c_h phi/h) (Stasyszyn & Elstner 2015, eq. 7);
+// then the artificial resistivity of -mhd_ar.
+PetscErrorCode RatesVP(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp, PetscReal *rates) {
+  PetscFunctionBegin;
   const PetscReal ch = lp.ch;
   for (PetscInt i = 0; i < lp.nown; ++i) {
     PetscReal *Fi = rates + i * lay.nvar;
@@ -115,7 +202,9 @@ PetscErrorCode RatesVP(const Params &par, const StateLayout &lay, const Neighbou
     for (int d = 0; d < 3; ++d) Fi[lay.iA + d] = lp.prate[4 * i + d];
     if (lay.iphi >= 0) Fi[lay.iphi] = -(ch * ch * lp.prate[4 * i + 3] + ch * lp.S[i * lay.nvar + lay.iphi] / lp.Q(i, qH));
   }
-  return 0;
+  if (par.mhd.ar != ArSwitch::None)
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return DissipationVPT<decltype(k)>(par, lay, nl, lp, rates); }));
+  PetscFunctionReturn(0);
 }
 
 // ---- euler_potentials ----

@@ -122,12 +122,12 @@ PetscReal HashUniform(uint64_t id, uint64_t stream) {
 
 PetscErrorCode PeriodicBoxBuild(SetupContext *sc, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
                                 PetscReal rho, PetscReal gamma, const BoxState &state, const BoxPotentials *pot,
-                                PetscReal noise) {
+                                PetscReal noise, PetscBool close_packed) {
   PetscFunctionBegin;
   InitialConditions &ic = *sc->ic;
   const int dim = (int)sc->par->dim;
   std::vector<PetscReal> x;
-  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, PETSC_FALSE, &x));
+  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, close_packed, &x));
   const PetscInt64 N = (PetscInt64)(x.size() / 3);
   PetscInt64 b, e;
   EvenSplit(sc->comm, N, &b, &e);

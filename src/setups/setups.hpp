@@ -60,10 +60,11 @@ struct BoxPotentials {
   std::function<void(const PetscReal x[3], PetscReal *alpha, PetscReal *beta)> euler;
   PotentialBackground bg;
 };
-// noise: random displacement of each lattice point, in lattice spacings (HashUniform of its id).
+// noise: random displacement of each lattice point, in lattice spacings (HashUniform of its id);
+// close_packed: LatticePoints' staggered lattice (3D: fcc, n[d] cubic cells of 4 points) instead of the cubic one.
 PetscErrorCode PeriodicBoxBuild(SetupContext *sc, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
                                 PetscReal rho, PetscReal gamma, const BoxState &state, const BoxPotentials *pot = nullptr,
-                                PetscReal noise = 0);
+                                PetscReal noise = 0, PetscBool close_packed = PETSC_FALSE);
 // Deterministic uniform random number in [-1, 1) from (id, stream): independent of rank count.
 PetscReal HashUniform(uint64_t id, uint64_t stream);
 

@@ -165,7 +165,7 @@ PetscErrorCode DensityPass(const Params &par, const StateLayout &lay, const Neig
                            DensityResult *res) {
   PetscFunctionBegin;
   if ((PetscInt)lp.curlv.size() < lp.nown) lp.curlv.resize(lp.nown);
-  if (par.mhd.on && par.mhd.ar == ArSwitch::TP13) {
+  if (par.mhd.on && par.mhd.ar == ArSwitch::TP13 && par.mhd.formulation == Formulation::B) {  // potentials: mhd/potentials.cpp
     PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return DensityPassT<decltype(k), true>(par, lay, nl, skin, lp, res); }));
   } else {
     PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return DensityPassT<decltype(k), false>(par, lay, nl, skin, lp, res); }));

@@ -34,6 +34,8 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   const PetscReal mu0inv = 1.0 / mp.mu0, ch = lp.ch;
   const bool constrained = mp.cleaning == Cleaning::Constrained, cleaning = mp.cleaning != Cleaning::None;
   const bool resist = mp.ar != ArSwitch::None;
+  // Fixed kinematic particles: the Eulerian induction is the formulation's (mhd/potentials.cpp, RatesB).
+  const bool lagrangian = par.kin.flow == KinematicFlow::None || !par.kin.fixed;
   const PetscInt *nb = nl.Data();
   ForceResult r;
   for (PetscInt i = 0; i < lp.nown; ++i) {
@@ -107,7 +109,8 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
         const PetscReal Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
         // Induction (Price 2012 eq. 111): dB_i/dt = -(1/(Omega_i rho_i)) sum_j m_j [v_ij (B_i.grad W) - B_i (v_ij.grad W)]
         const PetscReal gi = mj * Fwi;
-        for (int d = 0; d < 3; ++d) dB[d] += gi * (dv[d] * Bir - Bi[d] * vdotr);
+        if (lagrangian)
+          for (int d = 0; d < 3; ++d) dB[d] += gi * (dv[d] * Bir - Bi[d] * vdotr);
         // div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad W(h_i)
         divB += gi * (Bir - Bjr);
         if (cleaning) {

@@ -548,6 +548,17 @@ roberts_reference)
     check "SPH vs reference E_mag rate, Rm = 5, k_z = $kz (SPH ${SR[$kz]}, reference ${REFS[$kz]}): relative difference" \
       $(awk -v a=${SR[$kz]} -v b=${REFS[$kz]} 'BEGIN{d=(a-b)/b; print d<0?-d:d}') "<" 0.05
   done
+  # The B formulation on the same fixed particles (Eulerian dB/dt = curl(v x B) by the difference curl,
+  # mhd/potentials.cpp) against the vector potential at nx 12, k_z = 0.5: 0.274488 vs 0.274489 measured
+  # (on the uniform lattice the difference operators commute, so the two are one scheme up to the
+  # initial B = curl A); div B (mean h|div B|/|B|) stays at round-off, 2.6e-16 measured; with
+  # constrained cleaning the same rate (psi stays 0).
+  for cl in none constrained; do
+    run $MPI -n 2 $BIN $O -mhd_formulation b -mhd_cleaning $cl -output_dir $W/b$cl
+    check "B formulation ($cl cleaning) vs vector potential, k_z = 0.5: relative difference of the rates" \
+      $(awk -v a=$(rate) -v b=${SR[0.5]} 'BEGIN{d=(a-b)/b; print d<0?-d:d}') "<" 0.05
+    check "B formulation ($cl cleaning): largest mean h|div B|/|B|" $(awk -F, 'NR>1&&$11>m{m=$11} END{print m+0}' $W/b$cl/diagnostics.csv) "<" 1e-10
+  done
   run $MPI -n 2 $BIN $O -roberts_kz 0.8 -nx 8 -output_dir $W/s8
   s8=$(rate)
   check "k_z = 0.8: SPH error nx 8 / nx 12 (order 2: 2.25)" $(awk -v a=$s8 -v b=${SR[0.8]} -v r=${REFS[0.8]} 'BEGIN{print (r-a)/(r-b)}') ">" 1.8
@@ -585,7 +596,8 @@ potentials_options)
   expect "roberts_flow has no Euler-potential" -setup roberts_flow -mhd_formulation euler_potentials
   expect "mhd_rotor provides no vector potential" -setup mhd_rotor -mhd_formulation vector_potential
   expect roberts_k -setup roberts_flow -mhd_formulation vector_potential -roberts_k 0
-  expect kinematic_particles -setup roberts_flow -mhd_formulation b
+  expect mhd_induction -setup roberts_flow -mhd_formulation b -mhd_induction b_over_rho
+  expect mhd_ep_diss $OT -mhd_formulation euler_potentials -mhd_ar const
   expect kinematic_flow -setup roberts_flow -mhd_formulation vector_potential -ts_type leapfrog
   expect mhd_eta $OT -mhd_formulation euler_potentials -mhd_eta 0.1
   expect mhd_eta_implicit $OT -mhd_formulation euler_potentials -mhd_eta_implicit
