@@ -5,6 +5,7 @@
 //   SpmhdSetOptionsPrefix(s, "hydro_");   // optional: the module then reads -hydro_setup, -hydro_ts_type, ...
 //   SpmhdSetFromOptions(s);               // every option of the module, its TS, DMDA and DMSwarm
 //   SpmhdSetUp(s);                        // the particles of -setup (or -restart)
+//   SpmhdCheckUnusedOptions(s);           // a misspelled or unread option is an error
 //   SpmhdRun(s);                          // either: integrate to -t_final with snapshots and diagnostics
 //   for (...) SpmhdStep(s, dt);           // or: drive the steps (the module's TS or one given by SpmhdSetUpTS)
 //   SpmhdDestroy(&s);
@@ -50,6 +51,10 @@ PetscErrorCode SpmhdSetOptionsPrefix(Spmhd s, const char prefix[]);  // before S
 PetscErrorCode SpmhdSetFromOptions(Spmhd s);   // reads every option (-setup, -sph_*, -ts_*, ...)
 PetscErrorCode SpmhdSetUp(Spmhd s);            // builds the particles from -setup or -restart
 PetscErrorCode SpmhdRun(Spmhd s);              // integrates to -t_final with output
+// Every option in the database that nothing has read is an error naming it and the nearest known
+// option of s (-options_allow_unused: a warning). Call after SpmhdSetUp and after the caller has
+// read its own options; object viewers (-ts_view, -ksp_view, ...) read later are not reported.
+PetscErrorCode SpmhdCheckUnusedOptions(Spmhd s);
 PetscErrorCode SpmhdGetSwarm(Spmhd s, DM *swarm);  // borrowed; valid until SpmhdDestroy
 PetscErrorCode SpmhdGetTS(Spmhd s, TS *ts);        // the TS the module steps with (borrowed)
 PetscErrorCode SpmhdGetStateLayout(Spmhd s, SpmhdStateLayout *lay);  // after SpmhdSetFromOptions

@@ -3,6 +3,7 @@
 
 #include <new>
 
+#include "core/options_check.hpp"
 #include "core/sim.hpp"
 
 struct _p_Spmhd {
@@ -38,6 +39,7 @@ PetscErrorCode SpmhdSetOptionsPrefix(Spmhd s, const char prefix[]) {
 PetscErrorCode SpmhdSetFromOptions(Spmhd s) { return s->sim.SetFromOptions(); }
 PetscErrorCode SpmhdSetUp(Spmhd s) { return s->sim.SetUp(); }
 PetscErrorCode SpmhdRun(Spmhd s) { return s->sim.Run(); }
+PetscErrorCode SpmhdCheckUnusedOptions(Spmhd s) { return spmhd::CheckUnusedOptions(s->sim.Comm(), s->sim.Prefix()); }
 PetscErrorCode SpmhdGetSwarm(Spmhd s, DM *swarm) {
   *swarm = s->sim.Store().swarm;
   return 0;

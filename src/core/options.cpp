@@ -8,6 +8,7 @@
 #include "core/sim.hpp"
 #include "integrators/arkode.hpp"
 #include "integrators/leapfrog.hpp"
+#include "integrators/ts_options.hpp"
 #include "setups/setups.hpp"
 #include "kinematic/kinematic.hpp"
 #include "mhd/mhd.hpp"
@@ -197,7 +198,7 @@ PetscErrorCode Sim::SetFromOptions() {
              "-mhd_formulation %s: -mhd_cleaning, -mhd_ar, -mhd_induction and -mhd_smooth_every act on the B slot of -mhd_formulation b (B is not integrated here)",
              kFormulationNames[fm]);
   ResistParams &rp = mp.resist;
-  PetscOptionsBegin(comm_, nullptr, "spmhd physical resistivity", "Resistivity");
+  PetscOptionsBegin(comm_, Prefix(), "spmhd physical resistivity", "Resistivity");
   PetscCall(PetscOptionsReal("-mhd_eta", "Ohmic resistivity eta (dB/dt = eta Laplacian B)", "", rp.eta, &rp.eta, nullptr));
   PetscCall(PetscOptionsReal("-mhd_eta_cfl", "Explicit diffusive limit dt < C h^2/eta", "", rp.cfl, &rp.cfl, nullptr));
   PetscCall(PetscOptionsBool("-mhd_eta_implicit",
@@ -247,6 +248,11 @@ PetscErrorCode Sim::SetFromOptions() {
   MhdRegisterSlots(par_, &lay_);
 
   // The TS reads its own options (-ts_type, ...). Default: RK4 with no adaptivity (dt from CFL).
+  PetscCall(TSRefuseLoopOptions(comm_, Prefix()));
+  PetscBool ts_type_set;
+  PetscCall(PetscOptionsHasName(nullptr, Prefix(), "-ts_type", &ts_type_set));
+  PetscCheck(!ts_type_set || ctl_.integrator == "ts", comm_, PETSC_ERR_ARG_INCOMP,
+             "-ts_type has no effect with -integrator arkode (choose the ARKODE method with -arkode_mode and its tables)");
   PetscCall(TSDestroy(&ts_));
   PetscCall(TSCreate(comm_, &ts_));
   PetscCall(TSSetOptionsPrefix(ts_, Prefix()));

@@ -11,6 +11,7 @@
 #include "core/sim.hpp"
 #include "integrators/arkode.hpp"
 #include "integrators/leapfrog.hpp"
+#include "integrators/ts_options.hpp"
 #include "io/snapshot.hpp"
 #include "kinematic/kinematic.hpp"
 #include "mhd/mhd.hpp"
@@ -78,6 +79,7 @@ PetscErrorCode Sim::Migrate() {
 
 PetscErrorCode Sim::AttachTS() {
   PetscFunctionBegin;
+  if (ctl_.integrator == "ts") PetscCall(TSCheckType(ts_, rs_.imex));
   PetscCall(TSSetRHSFunction(ts_, nullptr, RHSFunction, this));
   if (rs_.imex && ctl_.integrator == "ts") PetscCall(TSSetIFunction(ts_, nullptr, IFunction, this));
   PetscCall(TSSetMaxSteps(ts_, PETSC_MAX_INT));

@@ -242,11 +242,15 @@ restart)
   done
   ;;
 bad_input)
-  # Bad input: non-zero exit and a one-line message naming the option or file.
+  # Bad input: non-zero exit within 30 s and one line "spmhd: error: ..." naming the option or file.
   expect() { # expect TEXT command...
     local text=$1; shift
-    if "$@" > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
-    if grep -q -- "$text" $W/o; then echo "ok   '$*' -> $(grep -m1 -- "$text" $W/o)"; else echo "FAIL no '$text' in output of: $*"; cat $W/o; fail=1; fi
+    timeout 30 "$@" > $W/o 2>&1; local rc=$?
+    if [ $rc = 0 ]; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
+    if [ $rc = 124 ]; then echo "FAIL no exit within 30 s: $*"; fail=1; return; fi
+    # (each rank of a collective error prints the same line)
+    if [ "$(grep '^spmhd: error:' $W/o | sort -u | wc -l)" != 1 ]; then echo "FAIL not one error line for: $*"; cat $W/o; fail=1; return; fi
+    if grep '^spmhd: error:' $W/o | grep -q -- "$text"; then echo "ok   '$*' -> $(grep -m1 '^spmhd: error:' $W/o)"; else echo "FAIL no '$text' in the error line of: $*"; cat $W/o; fail=1; fi
   }
   expect "sph_kernel" $BIN -setup lattice -dim 2 -sph_kernel nonsense -output_dir $W/x
   expect "sph_hfact" $BIN -setup lattice -dim 2 -sph_hfact -1 -output_dir $W/x
@@ -257,6 +261,31 @@ bad_input)
   expect "$W/missing.h5" $BIN -setup sod -restart $W/missing.h5 -output_dir $W/x
   head -c 4096 /dev/urandom > $W/corrupt.h5
   expect "$W/corrupt.h5" $BIN -setup sod -restart $W/corrupt.h5 -output_dir $W/x
+  # Options that no component reads: an error naming the option and the nearest known one.
+  printf -- '-setup sod\n-mhd_cleanign dedner\n' > $W/typo.opts
+  expect "mhd_cleanign.*nearest known option: -mhd_cleaning" $BIN -options_file $W/typo.opts -output_dir $W/x
+  expect "sph_kernal.*nearest known option: -sph_kernel" $BIN -setup sod -sph_kernal m6 -output_dir $W/x
+  expect "ts_rk_typ.*nearest known option: -ts_rk_type" $BIN -setup sod -ts_rk_typ 3 -output_dir $W/x
+  expect "nz is not read in this configuration" $BIN -setup sod -nz 4 -output_dir $W/x
+  expect "lf_nx" $MPI -n 2 $BIN -setup sod -lf_nx 4 -output_dir $W/x
+  # ... which -options_allow_unused turns into a warning (the run goes on and exits 0).
+  $BIN -setup sod -nx 50 -t_final 0.001 -mhd_cleanign dedner -options_allow_unused -output_dir $W/w -quiet > $W/o 2>&1 \
+    && grep -q "warning: unused option: -mhd_cleanign" $W/o && echo "ok   -options_allow_unused: warning, exit 0" \
+    || { echo "FAIL -options_allow_unused"; cat $W/o; fail=1; }
+  # Options that PETSc reads at start-up, at the end or at the first solve are not reported.
+  run $BIN -setup sod -nx 50 -t_final 0.001 -log_view :$W/lv.txt -malloc_debug -ts_view -options_left 0 -ksp_view -output_dir $W/w -quiet
+  echo "ok   -log_view -malloc_debug -ts_view -options_left -ksp_view accepted"
+  # TSSolve options that the step loop would override are refused with the spmhd option to use.
+  expect "ts_max_steps.*-max_steps" $BIN -setup sod -ts_max_steps 5 -output_dir $W/x
+  expect "ts_max_time.*-t_final" $BIN -setup sod -ts_max_time 0.1 -output_dir $W/x
+  expect "ts_dt" $BIN -setup sod -ts_dt 1e-4 -output_dir $W/x
+  expect "ts_monitor" $BIN -setup sod -ts_monitor -output_dir $W/x
+  # Implicit TS types (they would need a Jacobian of the SPH RHS) are refused with the list that works.
+  for t in beuler cn theta bdf rosw; do
+    expect "ts_type $t.*euler, rk, ssp, leapfrog" $BIN -setup sod -ts_type $t -output_dir $W/x
+  done
+  expect "ts_type arkimex.*mhd_eta_implicit" $BIN -setup sod -ts_type arkimex -output_dir $W/x
+  expect "ts_type has no effect with -integrator arkode" $BIN -setup sod -integrator arkode -ts_type rk -output_dir $W/x
   ;;
 help)
   # -help lists every option with its default and exits 0.

@@ -1,0 +1,26 @@
+// The unused-option check: every option in the database that no component read is an error (or,
+// with -options_allow_unused, a warning), reported on one line with the nearest known option name.
+#pragma once
+#include <petscsys.h>
+
+#include <string>
+#include <vector>
+
+namespace spmhd {
+
+// Levenshtein distance between a and b, ignoring case (PETSc option names are case-insensitive).
+size_t OptionDistance(const std::string &a, const std::string &b);
+
+// The option names (without the leading dash) that a -help pass of one module with this options
+// prefix lists: every option of every component, setup and integrator that the module's
+// configuration reads. Runs the module's SetFromOptions on a copy of the options database with
+// -help, the help text captured instead of printed.
+PetscErrorCode KnownOptionNames(MPI_Comm comm, const char *prefix, std::vector<std::string> *names);
+
+// Call after everything that reads options is set up (the module's SetFromOptions and SetUp, and a
+// coupling code's own options). Options that PETSc reads only later (the object viewers
+// -PREFIX{ts,snes,ksp,pc,mat,vec,dm}_view*, *_converged_reason, and what PetscFinalize reads) are
+// not reported.
+PetscErrorCode CheckUnusedOptions(MPI_Comm comm, const char *prefix);
+
+}  // namespace spmhd
