@@ -71,6 +71,8 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCall(PetscOptionsInt("-diag_every", "Steps between rows of diagnostics.csv", "", ctl_.diag_every, &ctl_.diag_every, nullptr));
   PetscCall(PetscOptionsInt("-progress_every", "Steps between progress lines", "", ctl_.progress_every, &ctl_.progress_every, nullptr));
   PetscCall(PetscOptionsInt("-max_steps", "Stop after this many steps", "", ctl_.max_steps, &ctl_.max_steps, nullptr));
+  PetscCall(PetscOptionsReal("-max_memory", "Memory limit of the run in GiB, all ranks together (0: the memory available on the nodes)", "",
+                             ctl_.max_memory, &ctl_.max_memory, nullptr));
   PetscCall(PetscOptionsBool("-quiet", "Silence the progress line", "", ctl_.quiet, &ctl_.quiet, nullptr));
   PetscCall(PetscOptionsReal("-fit_growth_from", "At the end, print the least-squares growth rate of ln E_mag over t >= T (< 0: off)", "",
                              ctl_.fit_growth_from, &ctl_.fit_growth_from, nullptr));
@@ -238,6 +240,7 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCheck(ctl_.output_dt >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-output_dt must be non-negative (got %g)", (double)ctl_.output_dt);
   PetscCheck(ctl_.diag_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-diag_every must be >= 1");
   PetscCheck(ctl_.progress_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-progress_every must be >= 1");
+  PetscCheck(ctl_.max_memory >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_memory must be >= 0 GiB (got %g)", (double)ctl_.max_memory);
   PetscCheck(ctl_.fit_growth_from < 0 || mp.on, comm_, PETSC_ERR_ARG_INCOMP, "-fit_growth_from needs a magnetic field (-mhd)");
 
   // Packed-state layout for the active schemes.
@@ -378,6 +381,8 @@ PetscErrorCode Sim::SetUp() {
   sc.prefix = Prefix();
   sc.par = &par_;
   sc.ic = &ic;
+  sc.nvar = lay_.nvar;
+  sc.max_memory = ctl_.max_memory * 1073741824.0;
   PetscCall(fn(&sc));
   if (par_.mhd.on && par_.mhd.formulation == Formulation::VectorPotential)
     PetscCheck(ic.has_A, comm_, PETSC_ERR_ARG_INCOMP, "-mhd_formulation vector_potential: setup %s provides no vector potential A",

@@ -59,6 +59,7 @@ struct RunControl {
   PetscReal t_final = 0.2;
   PetscReal output_dt = 0;
   PetscInt max_steps = 100000000;
+  PetscReal max_memory = 0;  // -max_memory GiB (0: the memory available)
   PetscInt diag_every = 1;
   PetscInt progress_every = 20;
   PetscBool quiet = PETSC_FALSE;

@@ -49,7 +49,7 @@ PetscErrorCode KHBuild(SetupContext *sc, const char *setup, const KHParams &k, P
   const PetscInt n[3] = {k.nx, k.nx, 1};
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
   std::vector<PetscReal> x;
-  PetscCall(LatticePoints(sc->comm, 2, n, lo, hi, PETSC_FALSE, &x));
+  PetscCall(LatticePoints(sc, 2, n, lo, hi, PETSC_FALSE, &x));
   const PetscInt64 N = (PetscInt64)(x.size() / 3);
   PetscInt64 b, e;
   EvenSplit(sc->comm, N, &b, &e);

@@ -45,7 +45,7 @@ PetscErrorCode SetupLattice(SetupContext *sc) {
   PetscReal vol = 1;
   for (int d = 0; d < dim; ++d) vol *= hi[d] - lo[d];
   std::vector<PetscReal> x;
-  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, close_packed, &x));
+  PetscCall(LatticePoints(sc, dim, n, lo, hi, close_packed, &x));
   const PetscInt64 N = (PetscInt64)(x.size() / 3);
   PetscInt64 b, e;
   EvenSplit(sc->comm, N, &b, &e);

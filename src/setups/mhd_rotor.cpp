@@ -27,6 +27,7 @@ PetscErrorCode SetupMHDRotor(SetupContext *sc) {
   // Global list in id order: the disc (fine lattice centred on the origin), then the outer lattice.
   std::vector<PetscReal> x;
   const PetscInt ni = (PetscInt)std::ceil(r0 / dxi);
+  PetscCall(SetupGuard(sc, "-nx", CountSum(CountProduct({2 * (PetscInt64)ni, 2 * (PetscInt64)ni}), CountProduct({nx, nx}))));
   for (PetscInt j = -ni; j < ni; ++j)
     for (PetscInt i = -ni; i < ni; ++i) {
       const PetscReal xp[3] = {(i + 0.5) * dxi, (j + 0.5) * dxi, 0};
@@ -36,7 +37,7 @@ PetscErrorCode SetupMHDRotor(SetupContext *sc) {
   std::vector<PetscReal> xo;
   const PetscInt n[3] = {nx, nx, 1};
   const PetscReal lo[3] = {-0.5, -0.5, 0}, hi[3] = {0.5, 0.5, 1};
-  PetscCall(LatticePoints(sc->comm, 2, n, lo, hi, PETSC_FALSE, &xo));
+  PetscCall(LatticePoints(sc, 2, n, lo, hi, PETSC_FALSE, &xo));
   for (size_t p = 0; p < xo.size(); p += 3)
     if (std::hypot(xo[p], xo[p + 1]) >= r0) x.insert(x.end(), &xo[p], &xo[p] + 3);
   const PetscInt64 N = (PetscInt64)(x.size() / 3);

@@ -74,7 +74,7 @@ void EvenSplit(MPI_Comm comm, PetscInt64 N, PetscInt64 *begin, PetscInt64 *end) 
   *end = N * (rank + 1) / size;
 }
 
-PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
+PetscErrorCode LatticePoints(SetupContext *sc, int dim, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
                              PetscBool close_packed, std::vector<PetscReal> *x) {
   PetscFunctionBegin;
   x->clear();
@@ -84,6 +84,9 @@ PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const 
     nn[d] = n[d];
     dx[d] = (hi[d] - lo[d]) / (PetscReal)n[d];
   }
+  const PetscInt64 N = CountProduct({nn[0], nn[1], nn[2], close_packed && dim == 3 ? 4 : 1});
+  PetscCall(SetupGuard(sc, dim == 1 ? "-nx" : (dim == 2 ? "-nx, -ny" : "-nx, -ny, -nz"), N));
+  x->reserve(3 * (size_t)N);
   if (!close_packed || dim == 1) {
     for (PetscInt k = 0; k < nn[2]; ++k)
       for (PetscInt j = 0; j < nn[1]; ++j)
@@ -108,7 +111,6 @@ PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const 
             for (int d = 0; d < 3; ++d) x->push_back(lo[d] + (ijk[d] + basis[b][d]) * dx[d]);
           }
   }
-  (void)comm;
   PetscFunctionReturn(0);
 }
 
@@ -127,7 +129,7 @@ PetscErrorCode PeriodicBoxBuild(SetupContext *sc, const PetscInt n[3], const Pet
   InitialConditions &ic = *sc->ic;
   const int dim = (int)sc->par->dim;
   std::vector<PetscReal> x;
-  PetscCall(LatticePoints(sc->comm, dim, n, lo, hi, PETSC_FALSE, &x));
+  PetscCall(LatticePoints(sc, dim, n, lo, hi, PETSC_FALSE, &x));
   const PetscInt64 N = (PetscInt64)(x.size() / 3);
   PetscInt64 b, e;
   EvenSplit(sc->comm, N, &b, &e);

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <vector>
 
 #include "core/sim.hpp"
@@ -19,6 +20,8 @@ struct SetupContext {
   Params *par = nullptr;          // dim, kernel, hfact as chosen (Build); dim default may be set (Defaults)
   InitialConditions *ic = nullptr;
   PetscBool dim_set = PETSC_FALSE; // the user gave -dim
+  PetscInt nvar = 0;               // state reals per particle (for the resource guard)
+  PetscReal max_memory = 0;        // -max_memory in bytes (0: the memory available)
 };
 using SetupFn = PetscErrorCode (*)(SetupContext *);
 
@@ -40,9 +43,18 @@ inline bool SetupDefaults(SetupContext *sc, PetscReal gamma, PetscReal t_final, 
   if (!sc->dim_set) sc->par->dim = dim;
   return true;
 }
+// Resource guard (guard.cpp), for a setup's Build phase before it allocates: N particles (N < 0:
+// the count overflowed) must fit PETSc's indices and their MemoryEstimate the memory available on
+// the ranks' nodes or -max_memory; the error names options, the count and the estimate.
+PetscErrorCode SetupGuard(SetupContext *sc, const char *options, PetscInt64 N);
+// Product and sum of counts in 64 bits, -1 on overflow (or when an input is -1 or negative).
+PetscInt64 CountProduct(std::initializer_list<PetscInt64> factors);
+PetscInt64 CountSum(PetscInt64 a, PetscInt64 b);
+// Bytes a run of N particles with nvar state reals needs on nranks ranks (all ranks together).
+double MemoryEstimate(const Params &par, PetscInt nvar, PetscInt64 N, PetscMPIInt nranks);
 // Cubic (or, with close_packed, hexagonal/fcc-like staggered) lattice of n[d] points filling
-// [lo, hi) along the first dim axes; calls add(x) for each point owned by this rank's slice.
-PetscErrorCode LatticePoints(MPI_Comm comm, int dim, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
+// [lo, hi) along the first dim axes: the whole list, in id order, after SetupGuard for its size.
+PetscErrorCode LatticePoints(SetupContext *sc, int dim, const PetscInt n[3], const PetscReal lo[3], const PetscReal hi[3],
                              PetscBool close_packed, std::vector<PetscReal> *x);
 // Splits a global list of N items evenly: this rank's [begin, end).
 void EvenSplit(MPI_Comm comm, PetscInt64 N, PetscInt64 *begin, PetscInt64 *end);

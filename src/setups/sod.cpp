@@ -35,7 +35,8 @@ PetscErrorCode ShockTubeBuild(SetupContext *sc, const char *setup, PetscInt nx, 
                            {0.5, nbR, dxR, nyR, &R, mR, 1}};
   // Every rank walks the blocks in global id order and keeps its even share.
   PetscInt64 N = 0;
-  for (const Block &bk : blocks) N += (PetscInt64)bk.nx * bk.ny * bk.ny;
+  for (const Block &bk : blocks) N = CountSum(N, CountProduct({bk.nx, bk.ny, bk.ny}));
+  PetscCall(SetupGuard(sc, dim == 1 ? "-nx" : "-nx, -ny", N));
   PetscInt64 b, e, id = 0;
   EvenSplit(sc->comm, N, &b, &e);
   for (const Block &bk : blocks) {

@@ -286,6 +286,15 @@ bad_input)
   done
   expect "ts_type arkimex.*mhd_eta_implicit" $BIN -setup sod -ts_type arkimex -output_dir $W/x
   expect "ts_type has no effect with -integrator arkode" $BIN -setup sod -integrator arkode -ts_type rk -output_dir $W/x
+  # Resource guard: the particle count and its memory estimate before anything is allocated.
+  expect "nx, -ny, -nz: 1e+15 particles need about .* more than the memory available" $BIN -setup lattice -dim 3 -nx 100000 -output_dir $W/x
+  expect "nx, -ny, -nz: the particle count overflows 64-bit" $BIN -setup lattice -dim 3 -nx 3000000 -output_dir $W/x
+  expect "nx: .* particles need about .* more than the memory available" $BIN -setup sod -nx 2000000000 -output_dir $W/x
+  expect "nx: .* particles need about .* more than the memory available" $BIN -setup mhd_rotor -nx 2000000 -output_dir $W/x
+  # 2.6e5 particles: 850 MiB estimated (the run's peak RSS is about 600 MB)
+  expect "particles need about 850 MiB, more than the -max_memory limit of 102 MiB" $BIN -setup lattice -dim 3 -nx 64 -max_memory 0.1 -output_dir $W/x
+  expect "exceed PETSc's 32-bit index range" $BIN -setup lattice -dim 3 -nx 700 -max_memory 1e5 -output_dir $W/x
+  expect "max_memory must be >= 0" $BIN -setup sod -max_memory -1 -output_dir $W/x
   ;;
 help)
   # -help lists every option with its default and exits 0.
