@@ -3,8 +3,10 @@
 // WriteXdmf writes the XDMF description (Polyvertex topology) that ParaView/VisIt open.
 #include "io/snapshot.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -119,6 +121,33 @@ std::string XmlEscape(const std::string &s) {
 // ---------------------------------------------------------------------------------------------------
 // Writing helpers
 // ---------------------------------------------------------------------------------------------------
+
+// Rank 0, after the collective close: tmp to disk (fsync), renamed to path (atomic within a
+// directory), and the directory entry to disk. Collective: every rank returns rank 0's result.
+PetscErrorCode CommitFile(MPI_Comm comm, const std::string &tmp, const std::string &path) {
+  PetscMPIInt rank;
+
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int err = 0;
+  if (rank == 0) {
+    const int fd = open(tmp.c_str(), O_RDONLY);
+    if (fd < 0 || fsync(fd) != 0) err = errno ? errno : EIO;
+    if (fd >= 0) (void)close(fd);
+    if (!err && std::rename(tmp.c_str(), path.c_str()) != 0) err = errno ? errno : EIO;
+    const size_t slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+    const int dfd = err ? -1 : open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+    if (dfd >= 0) {
+      (void)fsync(dfd);
+      (void)close(dfd);
+    }
+    if (err) (void)std::remove(tmp.c_str());
+  }
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot complete snapshot %s (from %s): %s", path.c_str(), tmp.c_str(), std::strerror(err));
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode WriteScalarAttr(MPI_Comm comm, const std::string &path, hid_t loc, const char *name, hid_t filetype,
                                hid_t memtype, const void *value) {
@@ -573,8 +602,11 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
   SPMHD_H5CALL(comm, PETSC_ERR_LIB, H5Pset_coll_metadata_write(fapl.get(), 1), path,
                "enabling collective metadata writes");
 #endif
-  H5Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  SPMHD_H5CALL(comm, PETSC_ERR_FILE_OPEN, file.get(), path, "cannot create the file");
+  // Written under a temporary name that no snap_*.h5 pattern matches and renamed when complete, so
+  // that a run killed during the write leaves no truncated snapshot (only PATH.tmp).
+  const std::string tmp = path + ".tmp";
+  H5Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  SPMHD_H5CALL(comm, PETSC_ERR_FILE_OPEN, file.get(), tmp, "cannot create the file");
   {
     H5Id dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
     SPMHD_H5CALL(comm, PETSC_ERR_LIB, dxpl.get(), path, "creating transfer property list");
@@ -625,6 +657,7 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
       SPMHD_H5CALL(comm, PETSC_ERR_LIB, kv.second.Close(), path, "closing group /%s", kv.first.c_str());
   }
   SPMHD_H5CALL(comm, PETSC_ERR_FILE_WRITE, file.Close(), path, "closing (flushing) the file");
+  PetscCall(CommitFile(comm, tmp, path));
   PetscFunctionReturn(0);
 }
 

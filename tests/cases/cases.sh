@@ -261,6 +261,11 @@ bad_input)
   expect "$W/missing.h5" $BIN -setup sod -restart $W/missing.h5 -output_dir $W/x
   head -c 4096 /dev/urandom > $W/corrupt.h5
   expect "$W/corrupt.h5" $BIN -setup sod -restart $W/corrupt.h5 -output_dir $W/x
+  # A snapshot cut short (what a kill during a write left before snapshots were renamed when complete).
+  run $BIN -setup sod -nx 50 -t_final 0 -output_dir $W/t -quiet
+  head -c 20000 $W/t/snap_00000.h5 > $W/trunc.h5
+  expect "$W/trunc.h5" $BIN -setup sod -nx 50 -restart $W/trunc.h5 -output_dir $W/x
+  expect "output_dir: cannot create directory /proc/spmhd" $BIN -setup sod -nx 50 -output_dir /proc/spmhd
   # Options that no component reads: an error naming the option and the nearest known one.
   printf -- '-setup sod\n-mhd_cleanign dedner\n' > $W/typo.opts
   expect "mhd_cleanign.*nearest known option: -mhd_cleaning" $BIN -options_file $W/typo.opts -output_dir $W/x
@@ -295,6 +300,31 @@ bad_input)
   expect "particles need about 850 MiB, more than the -max_memory limit of 102 MiB" $BIN -setup lattice -dim 3 -nx 64 -max_memory 0.1 -output_dir $W/x
   expect "exceed PETSc's 32-bit index range" $BIN -setup lattice -dim 3 -nx 700 -max_memory 1e5 -output_dir $W/x
   expect "max_memory must be >= 0" $BIN -setup sod -max_memory -1 -output_dir $W/x
+  ;;
+snapshot_kill)
+  # Atomic snapshots: SIGKILL while a snapshot is being written (its temporary snap_NNNNN.h5.tmp
+  # exists) leaves only complete snap_*.h5 files, and each of them restarts. 2D lattice of 65536
+  # particles, 16 MB per snapshot, one per step; on 1 rank and on 2 (both ranks killed). Before the
+  # temporary name the same kill left a truncated snap_00003.h5 (14.7 of 16.3 MB, "not an HDF5 file").
+  L="-setup lattice -dim 2 -nx 256"
+  for n in 1 2; do
+    D=$W/k$n; rm -rf $D
+    if [ $n = 1 ]; then $BIN $L -t_final 1 -output_dt 1e-7 -output_dir $D -quiet > $W/log$n 2>&1 & pid=$!
+    else $MPI -n 2 $BIN $L -t_final 1 -output_dt 1e-7 -output_dir $D -quiet > $W/log$n 2>&1 & pid=$!; fi
+    # wait (at most 60 s) for a temporary of the third snapshot or later, then kill every process of the run
+    for i in $(seq 30000); do
+      tmp=$(ls $D/snap_0000[2-9].h5.tmp 2>/dev/null | head -1); [ -n "$tmp" ] && break; sleep 0.002
+    done
+    if [ $n = 1 ]; then kill -9 $pid; else pkill -9 -P $pid spmhd; kill -9 $pid; fi
+    wait $pid 2>/dev/null
+    if [ -n "$tmp" ]; then echo "ok   np=$n killed while writing $(basename $tmp)"; else echo "FAIL np=$n: no snapshot write seen in 60 s"; cat $W/log$n; fail=1; continue; fi
+    nsnap=0
+    for f in $D/snap_*.h5; do
+      if $BIN $L -restart $f -max_steps 1 -t_final 1 -output_dir $W/r -quiet > $W/o 2>&1; then nsnap=$((nsnap + 1))
+      else echo "FAIL np=$n: $(basename $f) does not restart:"; cat $W/o; fail=1; fi
+    done
+    check "np=$n snapshots left that open and restart" $nsnap ">=" 2
+  done
   ;;
 help)
   # -help lists every option with its default and exits 0.
