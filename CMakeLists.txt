@@ -8,6 +8,17 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# -DSPMHD_SANITIZE=ON: AddressSanitizer + UndefinedBehaviorSanitizer on every target of the build
+# (scripts/test.sh --sanitize builds build-sanitize with it); the installed CMake package and
+# spmhd.pc carry the flags, so a program linked against that installation links the runtimes too.
+option(SPMHD_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+set(SPMHD_SANITIZE_FLAGS "")
+if(SPMHD_SANITIZE)
+  set(SPMHD_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_compile_options(${SPMHD_SANITIZE_FLAGS})
+  add_link_options(${SPMHD_SANITIZE_FLAGS})
+endif()
+string(REPLACE ";" " " SPMHD_SANITIZE_PC "${SPMHD_SANITIZE_FLAGS}")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -34,6 +45,10 @@ target_include_directories(spmhd PUBLIC
 target_link_libraries(spmhd PUBLIC PkgConfig::PETSC PkgConfig::HDF5 MPI::MPI_CXX MPI::MPI_C
                       SUNDIALS::arkode SUNDIALS::nvecpetsc)
 target_compile_options(spmhd PRIVATE -Wall -Wextra -Wno-unused-parameter)
+if(SPMHD_SANITIZE)
+  target_compile_options(spmhd INTERFACE ${SPMHD_SANITIZE_FLAGS})
+  target_link_options(spmhd INTERFACE ${SPMHD_SANITIZE_FLAGS})
+endif()
 # No MPI C++ bindings (a consumer linking through spmhd.pc must not need libmpi_cxx).
 target_compile_definitions(spmhd PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 

@@ -46,13 +46,20 @@ spmhd_mpi_test(NAME resist.operator.2d.np2 NP 2 COMMAND $<TARGET_FILE:resist_ope
 spmhd_mpi_test(NAME resist.operator.3d.np2 NP 2 COMMAND $<TARGET_FILE:resist_operator> ${RESIST_OP_ARGS} -dim 3 -ny 6 -nz 6 -sph_kernel m6)
 
 # Case tests (tests/cases/cases.sh): each asserts numbers against tolerances.
-foreach(t lattice_density ranks sod sod_switches conservation restart bad_input snapshot_kill help mhd_derivs mhd_energy mhd_ranks mhd_options orszag_tang alfven divb_advection brio_wu mhd_smooth_mu0
+foreach(t lattice_density ranks sod sod_switches conservation restart bad_input snapshot_kill smoke help mhd_derivs mhd_energy mhd_ranks mhd_options orszag_tang alfven divb_advection brio_wu mhd_smooth_mu0
        resist_decay resist_implicit resist_energy resist_ts_arkode resist_ranks resist_bad_ksp resist_options
        potentials_loop potentials_uniform potentials_switch potentials_options potentials_ranks roberts_dynamo)
   add_test(NAME case.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cases/cases.sh ${t} ${CMAKE_BINARY_DIR})
   set_tests_properties(case.${t} PROPERTIES TIMEOUT 1200)
 endforeach()
 set_tests_properties(case.ranks case.mhd_ranks case.potentials_ranks PROPERTIES PROCESSORS 4)
+# The fast subset that scripts/test.sh --sanitize runs on the ASan + UBSan build (ctest -L sanitize):
+# every kernel, integrator, formulation and resistive scheme for a few steps (case.smoke), the bad
+# inputs and their error paths, restart and kill during a write, the snapshot I/O on 1 and 2 ranks,
+# the resistive operator, and (in their directories) render.maps, render.png and the installed package.
+set_tests_properties(unit.kernels unit.riemann unit.snapshot_io.np1 unit.snapshot_io.np2 resist.operator.2d.np1
+                     resist.operator.2d.np2 case.smoke case.bad_input case.help case.restart case.snapshot_kill
+                     PROPERTIES LABELS sanitize)
 spmhd_test_exe(mhd_derivs cases/mhd_derivs.cpp)
 spmhd_test_exe(alfven_error cases/alfven_error.cpp)
 add_subdirectory(render)

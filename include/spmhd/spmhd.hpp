@@ -54,6 +54,7 @@ PetscErrorCode SpmhdRun(Spmhd s);              // integrates to -t_final with ou
 // Every option in the database that nothing has read is an error naming it and the nearest known
 // option of s (-options_allow_unused: a warning). Call after SpmhdSetUp and after the caller has
 // read its own options; object viewers (-ts_view, -ksp_view, ...) read later are not reported.
+// With -help it lists -options_allow_unused and checks nothing.
 PetscErrorCode SpmhdCheckUnusedOptions(Spmhd s);
 PetscErrorCode SpmhdGetSwarm(Spmhd s, DM *swarm);  // borrowed; valid until SpmhdDestroy
 PetscErrorCode SpmhdGetTS(Spmhd s, TS *ts);        // the TS the module steps with (borrowed)

@@ -28,7 +28,7 @@ PetscErrorCode RunMain() {
   PetscCall(SpmhdCreate(PETSC_COMM_WORLD, &s));
   PetscErrorCode ierr = SpmhdSetFromOptions(s);
   if (!ierr && !help) ierr = SpmhdSetUp(s);
-  if (!ierr && !help) ierr = SpmhdCheckUnusedOptions(s);
+  if (!ierr) ierr = SpmhdCheckUnusedOptions(s);  // with -help it only lists -options_allow_unused
   if (!ierr && !help) ierr = SpmhdRun(s);
   if (!ierr && !help) {
     TS ts;

@@ -5,7 +5,6 @@
 #include <cctype>
 #include <cstdarg>
 #include <cstdio>
-#include <regex>
 
 #include "core/sim.hpp"
 
@@ -44,10 +43,13 @@ std::string Lower(std::string s) {
 // Options PETSc reads after the set-up: object viewers and converged-reason reports at the first
 // solve or at the end, under the module prefix P or P + "resist_" (the resistive KSP).
 bool ReadLater(const std::string &name, const std::string &prefix) {
-  static const std::regex viewer("(ts|snes|ksp|pc|mat|vec|dm)_(view(_[a-z0-9_]*)?|converged_reason)");
   for (const std::string &p : {prefix, prefix + "resist_"}) {
-    if (name.compare(0, p.size(), p) != 0) continue;
-    if (std::regex_match(name.substr(p.size()), viewer)) return true;
+    for (const char *obj : {"ts_", "snes_", "ksp_", "pc_", "mat_", "vec_", "dm_"}) {
+      const std::string head = p + obj;
+      if (name.compare(0, head.size(), head) != 0) continue;
+      const std::string rest = name.substr(head.size());  // view, view_*, converged_reason
+      if (rest == "view" || rest.compare(0, 5, "view_") == 0 || rest == "converged_reason") return true;
+    }
   }
   // read by PetscFinalize
   static const char *const at_finalize[] = {"options_left", "options_view", "malloc_dump", "malloc_view", "memory_view", "objects_dump"};
@@ -105,14 +107,16 @@ PetscErrorCode KnownOptionNames(MPI_Comm comm, const char *prefix, std::vector<s
   PetscCall(PetscOptionsPop());
   PetscCall(PetscOptionsDestroy(&copy));
   // Each help line that lists an option starts with blanks and the option: "  -name <now ...>: ...".
-  static const std::regex line("^[ \t]*-([A-Za-z][A-Za-z0-9_]*)");
   size_t pos = 0;
   while (pos < text.size()) {
     size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
-    std::smatch m;
-    const std::string l = text.substr(pos, end - pos);
-    if (std::regex_search(l, m, line)) names->push_back(Lower(m[1].str()));
+    size_t b = text.find_first_not_of(" \t", pos);
+    if (b != std::string::npos && b + 1 < end && text[b] == '-' && std::isalpha((unsigned char)text[b + 1])) {
+      size_t e = b + 1;
+      while (e < end && (std::isalnum((unsigned char)text[e]) || text[e] == '_')) ++e;
+      names->push_back(Lower(text.substr(b + 1, e - b - 1)));
+    }
     pos = end + 1;
   }
   // What PETSc reads at PetscInitialize and PetscFinalize, and the viewers read after the set-up.
@@ -136,6 +140,9 @@ PetscErrorCode CheckUnusedOptions(MPI_Comm comm, const char *prefix) {
   PetscCall(PetscOptionsBool("-options_allow_unused", "Options that no component reads give a warning instead of an error", "", allow,
                              &allow, nullptr));
   PetscOptionsEnd();
+  PetscBool help;
+  PetscCall(PetscOptionsHasHelp(nullptr, &help));
+  if (help) PetscFunctionReturn(0);  // -help: the option above is listed, nothing is set up to check
   const std::string pre = Lower(prefix ? prefix : "");
   PetscInt n;
   char **names, **values;

@@ -248,6 +248,7 @@ bad_input)
     timeout 30 "$@" > $W/o 2>&1; local rc=$?
     if [ $rc = 0 ]; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
     if [ $rc = 124 ]; then echo "FAIL no exit within 30 s: $*"; fail=1; return; fi
+    if grep -q "Sanitizer\|runtime error:" $W/o; then echo "FAIL sanitizer report for: $*"; cat $W/o; fail=1; return; fi
     # (each rank of a collective error prints the same line)
     if [ "$(grep '^spmhd: error:' $W/o | sort -u | wc -l)" != 1 ]; then echo "FAIL not one error line for: $*"; cat $W/o; fail=1; return; fi
     if grep '^spmhd: error:' $W/o | grep -q -- "$text"; then echo "ok   '$*' -> $(grep -m1 '^spmhd: error:' $W/o)"; else echo "FAIL no '$text' in the error line of: $*"; cat $W/o; fail=1; fi
@@ -326,12 +327,74 @@ snapshot_kill)
     check "np=$n snapshots left that open and restart" $nsnap ">=" 2
   done
   ;;
+smoke)
+  # A few steps of every kernel, integrator, formulation and resistive scheme, 3D, 2 ranks and the
+  # renderer: a fast pass over the code paths (the sanitizer subset, scripts/test.sh --sanitize).
+  # Each run's total-energy drift |E(end) - E(0)|/E(0) from diagnostics.csv stays below its bound;
+  # the largest measured is given per group (release build).
+  drift() { awk -F, 'NR==2{e=$7} END{d=($7-e)/e; print d<0?-d:d}' $1/diagnostics.csv; }
+  drift_below() { # drift_below BOUND, one run per line of options on stdin: each run's drift < BOUND
+    local o; while read -r o; do
+      run $BIN $o -output_dir $W/s -quiet < /dev/null; check "energy drift [$o]" $(drift $W/s) "<" $1; rm -rf $W/s
+    done
+  }
+  L="-setup lattice -dim 2 -nx 16 -lattice_vnoise 0.2 -lattice_B0 0.2 -max_steps 5"
+  OT="-setup orszag_tang -nx 16 -max_steps 5"
+  RD="-setup resistive_diffusion -dim 2 -nx 16 -ny 4 -mhd_eta 0.05 -max_steps 5"
+  # bound 1e-5: conservative schemes (measured at most 3.8e-6, leapfrog; 2.0e-6 gaussian kernel)
+  drift_below 1e-5 <<LIST
+$L -sph_kernel m4
+$L -sph_kernel m5
+$L -sph_kernel m6
+$L -sph_kernel wendland_c2
+$L -sph_kernel wendland_c4
+$L -sph_kernel wendland_c6
+$L -sph_kernel gaussian
+$L -ts_type ssp
+$L -ts_type leapfrog
+$L -integrator arkode
+$L -av_switch mm97
+$L -av_switch cd10
+$OT -mhd_cleaning dedner
+$OT -mhd_cleaning constrained -mhd_ar tp13
+$RD
+$RD -mhd_eta_implicit
+$RD -mhd_eta_implicit -mhd_eta_split be
+$RD -mhd_eta_implicit -ts_type arkimex
+$RD -integrator arkode -arkode_mode imex
+$RD -integrator arkode -arkode_mode implicit
+$RD -mhd_formulation vector_potential -mhd_eta_implicit
+-setup lattice -dim 3 -nx 8 -lattice_vnoise 0.2 -lattice_B0 0.2 -max_steps 3
+-setup sod -nx 50 -max_steps 5
+-setup sod -dim 3 -nx 16 -ny 4 -max_steps 3
+-setup kelvin_helmholtz -nx 16 -max_steps 3
+-setup mhd_rotor -nx 24 -max_steps 3
+-setup current_loop -nx 16 -max_steps 3 -mhd_formulation vector_potential
+LIST
+  # bound 5e-3: first-order Euler (1.6e-3), the potentials (1.3e-3, not energy-conjugate)
+  drift_below 5e-3 <<LIST
+$L -ts_type euler
+$OT -mhd_formulation vector_potential
+$OT -mhd_formulation euler_potentials
+LIST
+  # B/rho with the B div B subtraction and smoothing (not conservative: 3.3e-2 measured)
+  drift_below 0.1 <<< "$OT -mhd_induction b_over_rho -mhd_divb_subtract -mhd_smooth_every 2"
+  # kinematic Roberts flow (energy not conserved): E_mag stays positive
+  run $BIN -options_file $(dirname $0)/../../options/roberts_flow.opts -nx 6 -max_steps 3 -fit_growth_from -1 -diag_every 1 -output_dir $W/s -quiet
+  check "Roberts flow E_mag after 3 steps" $(awk -F, 'END{print $6}' $W/s/diagnostics.csv) ">" 0; rm -rf $W/s
+  # 2 ranks against 1 (Orszag-Tang, 5 steps; 3e-14 measured) and the renderer on the result
+  run $BIN $OT -output_dir $W/r1 -quiet
+  run $MPI -n 2 $BIN $OT -output_dir $W/r2 -quiet
+  $CMP diff $W/r1/snap_00001.h5 $W/r2/snap_00001.h5 rho,B,u 1e-10 || fail=1
+  run $B/bin/spmhd-render $W/r2/snap_00001.h5 -field rho -npix 64 -o $W/rho.png
+  check "rendered PNG size (bytes)" $(stat -c %s $W/rho.png) ">" 1000
+  ;;
 help)
   # -help lists every option with its default and exits 0.
   $BIN -help > $W/h 2>&1 || { echo "FAIL -help exit status"; fail=1; }
   for o in -setup -dim -nx -ny -nz -t_final -output_dir -output_dt -restart -sph_kernel -sph_hfact -sph_htol -sph_cfl \
            -sph_cforce -eos_type -eos_gamma -av_switch -av_alpha -av_alpha_min -ac_alpha -ts_type -integrator -quiet \
-           -lattice_type -kh_ramp -sod_rho_left; do
+           -lattice_type -kh_ramp -sod_rho_left -max_memory -options_allow_unused; do
     grep -q -- "$o" $W/h && echo "ok   $o listed" || { echo "FAIL $o missing from -help"; fail=1; }
   done
   for v in m4 m5 m6 wendland_c2 wendland_c4 wendland_c6 gaussian mm97 cd10 isothermal; do

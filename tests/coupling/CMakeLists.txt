@@ -3,4 +3,4 @@
 add_test(NAME coupling.install_example
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupling.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}/examples/coupling
                  ${MPIEXEC_EXECUTABLE} ${CMAKE_CXX_COMPILER})
-set_tests_properties(coupling.install_example PROPERTIES PROCESSORS 2 TIMEOUT 900)
+set_tests_properties(coupling.install_example PROPERTIES PROCESSORS 2 TIMEOUT 900 LABELS sanitize)
