@@ -4,6 +4,7 @@
 #include <memory>
 #include <new>
 
+#include "core/options_check.hpp"
 #include "core/sim.hpp"
 #include "setups/setups.hpp"
 
@@ -70,6 +71,7 @@ PetscErrorCode SpmhdSetParticles(Spmhd s, const SpmhdParticles *p) {
 PetscErrorCode SpmhdSetFromOptions(Spmhd s) { return s->sim.SetFromOptions(); }
 PetscErrorCode SpmhdSetUp(Spmhd s) { return s->sim.SetUp(); }
 PetscErrorCode SpmhdRun(Spmhd s) { return s->sim.Run(); }
+PetscErrorCode SpmhdCheckUnusedOptions(Spmhd s) { return spmhd::CheckUnusedOptions(s->sim.Comm(), s->sim.Prefix()); }
 PetscErrorCode SpmhdGetSwarm(Spmhd s, DM *swarm) {
   *swarm = s->sim.Store().swarm;
   return 0;

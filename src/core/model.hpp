@@ -18,6 +18,7 @@ struct RunControl {
   PetscReal t_final = 0.2;
   PetscReal output_dt = 0;
   PetscInt max_steps = 100000000;
+  PetscReal max_memory = 0;  // -max_memory GiB (0: the memory available)
   PetscInt diag_every = 1;
   PetscReal migrate_margin = 0;  // > 0: migrate only when a particle is this fraction of a DMDA cell outside its rank's block
   PetscBool diag_fresh = PETSC_FALSE;  // rows from a density pass at the state itself, not from the last pass

@@ -8,6 +8,7 @@
 #include "core/sim.hpp"
 #include "integrators/arkode.hpp"
 #include "integrators/leapfrog.hpp"
+#include "integrators/ts_options.hpp"
 #include "setups/setups.hpp"
 #include "kinematic/kinematic.hpp"
 #include "mhd/mhd.hpp"
@@ -58,6 +59,8 @@ PetscErrorCode Sim::SetFromOptions() {
                              ctl_.migrate_margin, &ctl_.migrate_margin, nullptr));
   PetscCall(PetscOptionsInt("-progress_every", "Steps between progress lines", "", ctl_.progress_every, &ctl_.progress_every, nullptr));
   PetscCall(PetscOptionsInt("-max_steps", "Stop after this many steps", "", ctl_.max_steps, &ctl_.max_steps, nullptr));
+  PetscCall(PetscOptionsReal("-max_memory", "Memory limit of the run in GiB, all ranks together (0: the memory available on the nodes)", "",
+                             ctl_.max_memory, &ctl_.max_memory, nullptr));
   PetscCall(PetscOptionsBool("-quiet", "Silence the progress line", "", ctl_.quiet, &ctl_.quiet, nullptr));
   PetscCall(PetscOptionsReal("-fit_growth_from", "At the end, print the least-squares growth rate of ln E_mag over t >= T (< 0: off)", "",
                              ctl_.fit_growth_from, &ctl_.fit_growth_from, nullptr));
@@ -187,7 +190,7 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCheck(mp.formulation != Formulation::EulerPotentials || mp.ar == ArSwitch::None, comm_, PETSC_ERR_ARG_INCOMP,
              "-mhd_ar with -mhd_formulation euler_potentials: use -mhd_ep_diss (the Euler potentials' own dissipation)");
   ResistParams &rp = mp.resist;
-  PetscOptionsBegin(comm_, nullptr, "spmhd physical resistivity", "Resistivity");
+  PetscOptionsBegin(comm_, Prefix(), "spmhd physical resistivity", "Resistivity");
   PetscCall(PetscOptionsReal("-mhd_eta", "Ohmic resistivity eta (dB/dt = eta Laplacian B)", "", rp.eta, &rp.eta, nullptr));
   PetscCall(PetscOptionsReal("-mhd_eta_cfl", "Explicit diffusive limit dt < C h^2/eta", "", rp.cfl, &rp.cfl, nullptr));
   PetscCall(PetscOptionsBool("-mhd_eta_implicit",
@@ -229,6 +232,7 @@ PetscErrorCode Sim::SetFromOptions() {
              (double)ctl_.migrate_margin);
   PetscCheck(ctl_.diag_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-diag_every must be >= 1");
   PetscCheck(ctl_.progress_every >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-progress_every must be >= 1");
+  PetscCheck(ctl_.max_memory >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_memory must be >= 0 GiB (got %g)", (double)ctl_.max_memory);
   PetscCheck(ctl_.fit_growth_from < 0 || mp.on, comm_, PETSC_ERR_ARG_INCOMP, "-fit_growth_from needs a magnetic field (-mhd)");
 
   // Packed-state layout for the active schemes.
@@ -300,6 +304,8 @@ PetscErrorCode Sim::SetUp() {
   sc.par = &par_;
   sc.ic = &ic;
   sc.external = external_.get();
+  sc.nvar = lay_.nvar;
+  sc.max_memory = ctl_.max_memory * 1073741824.0;
   PetscCall(fn(&sc));
   if (par_.mhd.on && par_.mhd.formulation == Formulation::VectorPotential)
     PetscCheck(ic.has_A, comm_, PETSC_ERR_ARG_INCOMP, "-mhd_formulation vector_potential: setup %s provides no vector potential A",

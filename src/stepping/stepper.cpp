@@ -4,6 +4,7 @@
 
 #include "core/events.hpp"
 #include "integrators/leapfrog.hpp"
+#include "integrators/ts_options.hpp"
 #include "kinematic/kinematic.hpp"
 #include "sph/switches.hpp"
 
@@ -25,6 +26,12 @@ Stepper::~Stepper() {
 PetscErrorCode Stepper::SetFromOptions(PetscBool help) {
   PetscFunctionBegin;
   // The TS reads its own options (-ts_type, ...). Default: RK4 with no adaptivity (dt from CFL).
+  // The loop owns the step count and the end time: -ts_max_steps and friends are refused.
+  PetscCall(TSRefuseLoopOptions(m_.comm, m_.Prefix()));
+  PetscBool ts_type_set;
+  PetscCall(PetscOptionsHasName(nullptr, m_.Prefix(), "-ts_type", &ts_type_set));
+  PetscCheck(!ts_type_set || m_.ctl.integrator == "ts", m_.comm, PETSC_ERR_ARG_INCOMP,
+             "-ts_type has no effect with -integrator arkode (choose the ARKODE method with -arkode_mode and its tables)");
   PetscCall(TSDestroy(&ts_));
   PetscCall(TSCreate(m_.comm, &ts_));
   PetscCall(TSSetOptionsPrefix(ts_, m_.Prefix()));
@@ -75,6 +82,7 @@ PetscErrorCode Stepper::Migrate() {
 
 PetscErrorCode Stepper::AttachTS() {
   PetscFunctionBegin;
+  if (!ark_) PetscCall(TSCheckType(ts_, resist_.Scheme().imex));
   PetscCall(TSSetRHSFunction(ts_, nullptr, RHSFunction, &rhs_));
   if (resist_.Scheme().imex && !ark_) PetscCall(resist_.AttachIFunction(ts_));
   PetscCall(TSSetMaxSteps(ts_, PETSC_MAX_INT));

@@ -242,11 +242,16 @@ restart)
   done
   ;;
 bad_input)
-  # Bad input: non-zero exit and a one-line message naming the option or file.
+  # Bad input: non-zero exit within 30 s and one line "spmhd: error: ..." naming the option or file.
   expect() { # expect TEXT command...
     local text=$1; shift
-    if "$@" > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
-    if grep -q -- "$text" $W/o; then echo "ok   '$*' -> $(grep -m1 -- "$text" $W/o)"; else echo "FAIL no '$text' in output of: $*"; cat $W/o; fail=1; fi
+    timeout 30 "$@" > $W/o 2>&1; local rc=$?
+    if [ $rc = 0 ]; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
+    if [ $rc = 124 ]; then echo "FAIL no exit within 30 s: $*"; fail=1; return; fi
+    if grep -q "Sanitizer\|runtime error:" $W/o; then echo "FAIL sanitizer report for: $*"; cat $W/o; fail=1; return; fi
+    # (each rank of a collective error prints the same line)
+    if [ "$(grep '^spmhd: error:' $W/o | sort -u | wc -l)" != 1 ]; then echo "FAIL not one error line for: $*"; cat $W/o; fail=1; return; fi
+    if grep '^spmhd: error:' $W/o | grep -q -- "$text"; then echo "ok   '$*' -> $(grep -m1 '^spmhd: error:' $W/o)"; else echo "FAIL no '$text' in the error line of: $*"; cat $W/o; fail=1; fi
   }
   expect "sph_kernel" $BIN -setup lattice -dim 2 -sph_kernel nonsense -output_dir $W/x
   expect "sph_hfact" $BIN -setup lattice -dim 2 -sph_hfact -1 -output_dir $W/x
@@ -257,13 +262,139 @@ bad_input)
   expect "$W/missing.h5" $BIN -setup sod -restart $W/missing.h5 -output_dir $W/x
   head -c 4096 /dev/urandom > $W/corrupt.h5
   expect "$W/corrupt.h5" $BIN -setup sod -restart $W/corrupt.h5 -output_dir $W/x
+  # A snapshot cut short (what a kill during a write left before snapshots were renamed when complete).
+  run $BIN -setup sod -nx 50 -t_final 0 -output_dir $W/t -quiet
+  head -c 20000 $W/t/snap_00000.h5 > $W/trunc.h5
+  expect "$W/trunc.h5" $BIN -setup sod -nx 50 -restart $W/trunc.h5 -output_dir $W/x
+  expect "output_dir: cannot create directory /proc/spmhd" $BIN -setup sod -nx 50 -output_dir /proc/spmhd
+  # Options that no component reads: an error naming the option and the nearest known one.
+  printf -- '-setup sod\n-mhd_cleanign dedner\n' > $W/typo.opts
+  expect "mhd_cleanign.*nearest known option: -mhd_cleaning" $BIN -options_file $W/typo.opts -output_dir $W/x
+  expect "sph_kernal.*nearest known option: -sph_kernel" $BIN -setup sod -sph_kernal m6 -output_dir $W/x
+  expect "ts_rk_typ.*nearest known option: -ts_rk_type" $BIN -setup sod -ts_rk_typ 3 -output_dir $W/x
+  expect "nz is not read in this configuration" $BIN -setup sod -nz 4 -output_dir $W/x
+  expect "lf_nx" $MPI -n 2 $BIN -setup sod -lf_nx 4 -output_dir $W/x
+  # ... which -options_allow_unused turns into a warning (the run goes on and exits 0).
+  $BIN -setup sod -nx 50 -t_final 0.001 -mhd_cleanign dedner -options_allow_unused -output_dir $W/w -quiet > $W/o 2>&1 \
+    && grep -q "warning: unused option: -mhd_cleanign" $W/o && echo "ok   -options_allow_unused: warning, exit 0" \
+    || { echo "FAIL -options_allow_unused"; cat $W/o; fail=1; }
+  # Options that PETSc reads at start-up, at the end or at the first solve are not reported.
+  run $BIN -setup sod -nx 50 -t_final 0.001 -log_view :$W/lv.txt -malloc_debug -ts_view -options_left 0 -ksp_view -output_dir $W/w -quiet
+  echo "ok   -log_view -malloc_debug -ts_view -options_left -ksp_view accepted"
+  # TSSolve options that the step loop would override are refused with the spmhd option to use.
+  expect "ts_max_steps.*-max_steps" $BIN -setup sod -ts_max_steps 5 -output_dir $W/x
+  expect "ts_max_time.*-t_final" $BIN -setup sod -ts_max_time 0.1 -output_dir $W/x
+  expect "ts_dt" $BIN -setup sod -ts_dt 1e-4 -output_dir $W/x
+  expect "ts_monitor" $BIN -setup sod -ts_monitor -output_dir $W/x
+  # Implicit TS types (they would need a Jacobian of the SPH RHS) are refused with the list that works.
+  for t in beuler cn theta bdf rosw; do
+    expect "ts_type $t.*euler, rk, ssp, leapfrog" $BIN -setup sod -ts_type $t -output_dir $W/x
+  done
+  expect "ts_type arkimex.*mhd_eta_implicit" $BIN -setup sod -ts_type arkimex -output_dir $W/x
+  expect "ts_type has no effect with -integrator arkode" $BIN -setup sod -integrator arkode -ts_type rk -output_dir $W/x
+  # Resource guard: the particle count and its memory estimate before anything is allocated.
+  expect "nx, -ny, -nz: 1e+15 particles need about .* more than the memory available" $BIN -setup lattice -dim 3 -nx 100000 -output_dir $W/x
+  expect "nx, -ny, -nz: the particle count overflows 64-bit" $BIN -setup lattice -dim 3 -nx 3000000 -output_dir $W/x
+  expect "nx: .* particles need about .* more than the memory available" $BIN -setup sod -nx 2000000000 -output_dir $W/x
+  expect "nx: .* particles need about .* more than the memory available" $BIN -setup mhd_rotor -nx 2000000 -output_dir $W/x
+  # 2.6e5 particles: 850 MiB estimated (the run's peak RSS is about 600 MB)
+  expect "particles need about 850 MiB, more than the -max_memory limit of 102 MiB" $BIN -setup lattice -dim 3 -nx 64 -max_memory 0.1 -output_dir $W/x
+  expect "exceed PETSc's 32-bit index range" $BIN -setup lattice -dim 3 -nx 700 -max_memory 1e5 -output_dir $W/x
+  expect "max_memory must be >= 0" $BIN -setup sod -max_memory -1 -output_dir $W/x
+  ;;
+snapshot_kill)
+  # Atomic snapshots: SIGKILL while a snapshot is being written (its temporary snap_NNNNN.h5.tmp
+  # exists) leaves only complete snap_*.h5 files, and each of them restarts. 2D lattice of 65536
+  # particles, 16 MB per snapshot, one per step; on 1 rank and on 2 (both ranks killed). Before the
+  # temporary name the same kill left a truncated snap_00003.h5 (14.7 of 16.3 MB, "not an HDF5 file").
+  L="-setup lattice -dim 2 -nx 256"
+  for n in 1 2; do
+    D=$W/k$n; rm -rf $D
+    if [ $n = 1 ]; then $BIN $L -t_final 1 -output_dt 1e-7 -output_dir $D -quiet > $W/log$n 2>&1 & pid=$!
+    else $MPI -n 2 $BIN $L -t_final 1 -output_dt 1e-7 -output_dir $D -quiet > $W/log$n 2>&1 & pid=$!; fi
+    # wait (at most 60 s) for a temporary of the third snapshot or later, then kill every process of the run
+    for i in $(seq 30000); do
+      tmp=$(ls $D/snap_0000[2-9].h5.tmp 2>/dev/null | head -1); [ -n "$tmp" ] && break; sleep 0.002
+    done
+    if [ $n = 1 ]; then kill -9 $pid; else pkill -9 -P $pid spmhd; kill -9 $pid; fi
+    wait $pid 2>/dev/null
+    if [ -n "$tmp" ]; then echo "ok   np=$n killed while writing $(basename $tmp)"; else echo "FAIL np=$n: no snapshot write seen in 60 s"; cat $W/log$n; fail=1; continue; fi
+    nsnap=0
+    for f in $D/snap_*.h5; do
+      if $BIN $L -restart $f -max_steps 1 -t_final 1 -output_dir $W/r -quiet > $W/o 2>&1; then nsnap=$((nsnap + 1))
+      else echo "FAIL np=$n: $(basename $f) does not restart:"; cat $W/o; fail=1; fi
+    done
+    check "np=$n snapshots left that open and restart" $nsnap ">=" 2
+  done
+  ;;
+smoke)
+  # A few steps of every kernel, integrator, formulation and resistive scheme, 3D, 2 ranks and the
+  # renderer: a fast pass over the code paths (the sanitizer subset, scripts/test.sh --sanitize).
+  # Each run's total-energy drift |E(end) - E(0)|/E(0) from diagnostics.csv stays below its bound;
+  # the largest measured is given per group (release build).
+  drift() { awk -F, 'NR==2{e=$7} END{d=($7-e)/e; print d<0?-d:d}' $1/diagnostics.csv; }
+  drift_below() { # drift_below BOUND, one run per line of options on stdin: each run's drift < BOUND
+    local o; while read -r o; do
+      run $BIN $o -output_dir $W/s -quiet < /dev/null; check "energy drift [$o]" $(drift $W/s) "<" $1; rm -rf $W/s
+    done
+  }
+  L="-setup lattice -dim 2 -nx 16 -lattice_vnoise 0.2 -lattice_B0 0.2 -max_steps 5"
+  OT="-setup orszag_tang -nx 16 -max_steps 5"
+  RD="-setup resistive_diffusion -dim 2 -nx 16 -ny 4 -mhd_eta 0.05 -max_steps 5"
+  # bound 1e-5: conservative schemes (measured at most 3.8e-6, leapfrog; 2.0e-6 gaussian kernel)
+  drift_below 1e-5 <<LIST
+$L -sph_kernel m4
+$L -sph_kernel m5
+$L -sph_kernel m6
+$L -sph_kernel wendland_c2
+$L -sph_kernel wendland_c4
+$L -sph_kernel wendland_c6
+$L -sph_kernel gaussian
+$L -ts_type ssp
+$L -ts_type leapfrog
+$L -integrator arkode
+$L -av_switch mm97
+$L -av_switch cd10
+$OT -mhd_cleaning dedner
+$OT -mhd_cleaning constrained -mhd_ar tp13
+$RD
+$RD -mhd_eta_implicit
+$RD -mhd_eta_implicit -mhd_eta_split be
+$RD -mhd_eta_implicit -ts_type arkimex
+$RD -integrator arkode -arkode_mode imex
+$RD -integrator arkode -arkode_mode implicit
+$RD -mhd_formulation vector_potential -mhd_eta_implicit
+-setup lattice -dim 3 -nx 8 -lattice_vnoise 0.2 -lattice_B0 0.2 -max_steps 3
+-setup sod -nx 50 -max_steps 5
+-setup sod -dim 3 -nx 16 -ny 4 -max_steps 3
+-setup kelvin_helmholtz -nx 16 -max_steps 3
+-setup mhd_rotor -nx 24 -max_steps 3
+-setup current_loop -nx 16 -max_steps 3 -mhd_formulation vector_potential
+LIST
+  # bound 5e-3: first-order Euler (1.6e-3), the potentials (1.3e-3, not energy-conjugate)
+  drift_below 5e-3 <<LIST
+$L -ts_type euler
+$OT -mhd_formulation vector_potential
+$OT -mhd_formulation euler_potentials
+LIST
+  # B/rho with the B div B subtraction and smoothing (not conservative: 3.3e-2 measured)
+  drift_below 0.1 <<< "$OT -mhd_induction b_over_rho -mhd_divb_subtract -mhd_smooth_every 2"
+  # kinematic Roberts flow (energy not conserved): E_mag stays positive
+  run $BIN -options_file $(dirname $0)/../../options/roberts_flow.opts -nx 6 -max_steps 3 -fit_growth_from -1 -diag_every 1 -output_dir $W/s -quiet
+  check "Roberts flow E_mag after 3 steps" $(awk -F, 'END{print $6}' $W/s/diagnostics.csv) ">" 0; rm -rf $W/s
+  # 2 ranks against 1 (Orszag-Tang, 5 steps; 3e-14 measured) and the renderer on the result
+  run $BIN $OT -output_dir $W/r1 -quiet
+  run $MPI -n 2 $BIN $OT -output_dir $W/r2 -quiet
+  $CMP diff $W/r1/snap_00001.h5 $W/r2/snap_00001.h5 rho,B,u 1e-10 || fail=1
+  run $B/bin/spmhd-render $W/r2/snap_00001.h5 -field rho -npix 64 -o $W/rho.png
+  check "rendered PNG size (bytes)" $(stat -c %s $W/rho.png) ">" 1000
   ;;
 help)
   # -help lists every option with its default and exits 0.
   $BIN -help > $W/h 2>&1 || { echo "FAIL -help exit status"; fail=1; }
   for o in -setup -dim -nx -ny -nz -t_final -output_dir -output_dt -restart -sph_kernel -sph_hfact -sph_htol -sph_cfl \
            -sph_cforce -eos_type -eos_gamma -av_switch -av_alpha -av_alpha_min -ac_alpha -ts_type -integrator -quiet \
-           -lattice_type -kh_ramp -sod_rho_left; do
+           -lattice_type -kh_ramp -sod_rho_left -max_memory -options_allow_unused; do
     grep -q -- "$o" $W/h && echo "ok   $o listed" || { echo "FAIL $o missing from -help"; fail=1; }
   done
   for v in m4 m5 m6 wendland_c2 wendland_c4 wendland_c6 gaussian mm97 cd10 isothermal; do
