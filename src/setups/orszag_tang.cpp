@@ -2,8 +2,11 @@
 // Phys. 231, 759, and Stone et al. 2008, ApJS 178, 137): periodic [0,1]^2, gamma 5/3,
 // rho 25/(36 pi), P 5/(12 pi), v = (-sin 2 pi y, sin 2 pi x, 0), B = B0 (-sin 2 pi y, sin 4 pi x, 0)
 // with B0 = 1/sqrt(4 pi), t = 0.5. Uniform cubic lattice; -dim 3 gives a slab of -nz layers
-// periodic in z at the same spacing. Potentials: A_z = B0 (cos(2 pi y)/(2 pi) + cos(4 pi x)/(4 pi)),
+// periodic in z at the same spacing; -ot_close_packed (3D) takes the face-centred cubic lattice instead
+// (as Phantom's orstang set-up, a close-packed one), nearest-neighbour distance 1/nx, cells of side
+// about sqrt(2)/nx. Potentials: A_z = B0 (cos(2 pi y)/(2 pi) + cos(4 pi x)/(4 pi)),
 // Euler potentials alpha = A_z, beta = z.
+#include <algorithm>
 #include <cmath>
 
 #include "setups/setups.hpp"
@@ -14,9 +17,12 @@ PetscErrorCode SetupOrszagTang(SetupContext *sc) {
   PetscFunctionBegin;
   InitialConditions &ic = *sc->ic;
   PetscInt nx = 128, nz = 6;
+  PetscBool close_packed = PETSC_FALSE;
   PetscOptionsBegin(sc->comm, sc->prefix, "Orszag-Tang vortex setup (-setup orszag_tang)", "Setup");
   PetscCall(PetscOptionsInt("-nx", "Particles along x and y", "", nx, &nx, nullptr));
   PetscCall(PetscOptionsInt("-nz", "Particle layers along z (3D slab), at the x spacing", "", nz, &nz, nullptr));
+  PetscCall(PetscOptionsBool("-ot_close_packed", "3D: face-centred cubic (close-packed) lattice instead of the cubic one", "", close_packed,
+                             &close_packed, nullptr));
   PetscOptionsEnd();
   if (SetupDefaults(sc, 5.0 / 3.0, 0.5, PETSC_TRUE, 2)) PetscFunctionReturn(0);
   const int dim = (int)sc->par->dim;
@@ -25,8 +31,11 @@ PetscErrorCode SetupOrszagTang(SetupContext *sc) {
   PetscCheck(dim == 2 || nz > 0, sc->comm, PETSC_ERR_ARG_OUTOFRANGE, "-nz must be positive (got %" PetscInt_FMT ")", nz);
   const PetscReal gamma = sc->par->gamma > 1 ? sc->par->gamma : ic.gamma;
   const PetscReal rho = 25.0 / (36.0 * PETSC_PI), P = 5.0 / (12.0 * PETSC_PI), B0 = 1.0 / std::sqrt(4 * PETSC_PI);
-  const PetscInt n[3] = {nx, nx, nz};
-  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1, 1, nz / (PetscReal)nx};
+  PetscCheck(!close_packed || dim == 3, sc->comm, PETSC_ERR_ARG_INCOMP, "-ot_close_packed needs -dim 3 (got %d)", dim);
+  const PetscReal hz = nz / (PetscReal)nx, cell = close_packed ? std::sqrt(2.0) / nx : 1.0 / nx;  // lattice cell side
+  const PetscInt n[3] = {std::max<PetscInt>(1, (PetscInt)std::lround(1 / cell)), std::max<PetscInt>(1, (PetscInt)std::lround(1 / cell)),
+                         std::max<PetscInt>(1, (PetscInt)std::lround(hz / cell))};
+  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1, 1, hz};
   auto Az = [=](const PetscReal x[3]) {
     return B0 * (std::cos(2 * PETSC_PI * x[1]) / (2 * PETSC_PI) + std::cos(4 * PETSC_PI * x[0]) / (4 * PETSC_PI));
   };
@@ -46,7 +55,7 @@ PetscErrorCode SetupOrszagTang(SetupContext *sc) {
         B[1] = B0 * std::sin(4 * PETSC_PI * x[0]);   // B_y = -dA_z/dx
         *p = P;
       },
-      &pot));
+      &pot, 0, close_packed));
   PetscFunctionReturn(0);
 }
 

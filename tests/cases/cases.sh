@@ -760,21 +760,25 @@ diag_reuse)
   # at the new positions) against rows from a fresh density pass at the state (-diag_fresh): the
   # energies and momenta agree to 1e-12 relative (measured 1e-15; E_mag uses the state's B with
   # the pass's rho, which depends on positions only); div B comes from the force evaluation at the
-  # predicted field, within 2% of the fresh pass's at the state (measured 0.2%). 3D Orszag-Tang slab, 2 ranks, 40 steps.
+  # predicted field, within 2% of the fresh pass's at the state (relative to its largest value over
+  # the run). 3D Orszag-Tang slab, 2 ranks, 40 steps.
   base="-options_file $(dirname "$0")/../../options/orszag_tang.opts -dim 3 -nx 24 -nz 8 -ts_type leapfrog -max_steps 40 -output_dt 0 -quiet"
   run $MPI -n 2 $BIN $base -output_dir $W/a
   run $MPI -n 2 $BIN $base -output_dir $W/b -diag_fresh
   check "neighbour builds per RHS evaluation" $(awk '/^run summary/{r=$5} /^neighbour lists/{b=$3} END{print b/r}' $W/log) "<=" 1.2
   rel() { paste -d, $W/a/diagnostics.csv $W/b/diagnostics.csv | awk -F, -v c="$1" 'NR>1{n=NF/2; a=$c; b=$(c+n); d=a-b; if(d<0)d=-d; s=a<0?-a:a; if(s<1e-300)s=1; if(d/s>m)m=d/s} END{printf "%.3e", m}'; }
   for c in 4:ekin 5:eint 6:emag 7:etot 13:eclean; do check "max relative difference of ${c#*:}" $(rel ${c%%:*}) "<=" 1e-12; done
-  check "max relative difference of divB_mean" $(rel 11) "<=" 2e-2
+  # div B: difference relative to its largest value over the run (it starts near 0)
+  check "max difference of divB_mean / its max" $(paste -d, $W/a/diagnostics.csv $W/b/diagnostics.csv | awk -F, 'NR>1{n=NF/2; d=$11-$(11+n); if(d<0)d=-d; if(d>m)m=d; if($11>x)x=$11} END{printf "%.3e", m/x}') "<=" 2e-2
   ;;
 list_reuse)
   # Neighbour lists and the halo kept across steps (-migrate_margin 0.25: migration waits until a
   # particle is a quarter cell out of its block) against migration, a new halo and new lists every
-  # step (default): the same trajectory to 1e-12 after 50 steps (measured 3e-15), and fewer
-  # migrations. 3D Orszag-Tang slab, leapfrog, 2 ranks.
-  base="-options_file $(dirname "$0")/../../options/orszag_tang.opts -dim 3 -nx 24 -nz 8 -ts_type leapfrog -max_steps 50 -output_dt 0 -quiet"
+  # step (default): the same trajectory to 1e-12 after 50 steps (measured 3e-14), and fewer
+  # migrations. 3D Orszag-Tang slab, leapfrog, 2 ranks. -sph_htol 1e-10: with the default 1e-6 the
+  # round-off of a different summation order can change a particle's Newton iteration count, and
+  # the trajectories then part at the h tolerance (3e-10 after 50 steps), not at round-off.
+  base="-options_file $(dirname "$0")/../../options/orszag_tang.opts -dim 3 -nx 24 -nz 8 -ts_type leapfrog -max_steps 50 -output_dt 0 -quiet -sph_htol 1e-10"
   run $MPI -n 2 $BIN $base -output_dir $W/a
   ma=$(awk '/^neighbour lists/{print $8}' $W/log)
   run $MPI -n 2 $BIN $base -output_dir $W/b -migrate_margin 0.25
