@@ -79,4 +79,7 @@ PetscErrorCode SpmhdStep(Spmhd s, PetscReal dt);
 // the first step: from the initial state). Call after SpmhdSetUp.
 PetscErrorCode SpmhdGetTimeStep(Spmhd s, PetscReal *dt);
 PetscErrorCode SpmhdGetStepInfo(Spmhd s, PetscInt *steps, PetscInt64 *rhs_evals, PetscReal *time);
+// The signal (SIGTERM, SIGINT) that made the last SpmhdRun end early with a restart snapshot
+// (its error is PETSC_ERR_SIG); 0 when none did (-max_walltime also ends with PETSC_ERR_SIG).
+PetscErrorCode SpmhdGetStopSignal(Spmhd s, int *signum);
 PetscErrorCode SpmhdDestroy(Spmhd *s);

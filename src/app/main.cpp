@@ -20,7 +20,8 @@ PetscErrorCode OneLineError(MPI_Comm comm, int line, const char *fun, const char
   return n;
 }
 
-PetscErrorCode RunMain() {
+// RunMain's error, and the signal that ended the run early (exit status 128 + signal, as a shell reports one).
+PetscErrorCode RunMain(int *stop_signal) {
   PetscFunctionBegin;
   PetscBool help = PETSC_FALSE;
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
@@ -29,6 +30,7 @@ PetscErrorCode RunMain() {
   PetscErrorCode ierr = SpmhdSetFromOptions(s);
   if (!ierr && !help) ierr = SpmhdSetUp(s);
   if (!ierr && !help) ierr = SpmhdRun(s);
+  PetscCall(SpmhdGetStopSignal(s, stop_signal));
   if (!ierr && !help) {
     TS ts;
     PetscInt steps;
@@ -48,7 +50,13 @@ PetscErrorCode RunMain() {
 int main(int argc, char **argv) {
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(PetscPushErrorHandler(OneLineError, nullptr));
-  PetscErrorCode ierr = RunMain();
+  int stop_signal = 0;
+  PetscErrorCode ierr = RunMain(&stop_signal);
+  if (ierr == PETSC_ERR_SIG && stop_signal) {  // every rank stopped together, restart snapshot written
+    PetscPopErrorHandler();
+    PetscFinalize();
+    return 128 + stop_signal;
+  }
   if (ierr) {
     PetscMPIInt size;
     MPI_Comm_size(PETSC_COMM_WORLD, &size);

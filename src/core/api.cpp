@@ -79,6 +79,10 @@ PetscErrorCode SpmhdGetStepInfo(Spmhd s, PetscInt *steps, PetscInt64 *rhs, Petsc
   if (time) *time = s->sim.Time();
   return 0;
 }
+PetscErrorCode SpmhdGetStopSignal(Spmhd s, int *signum) {
+  *signum = s->sim.StopSignal();
+  return 0;
+}
 PetscErrorCode SpmhdDestroy(Spmhd *s) {
   delete *s;
   *s = nullptr;

@@ -3,6 +3,7 @@
 // Owned by Sim; the RHS pipeline, the stepper, the resistive integration and the output hold a
 // reference to it.
 #pragma once
+#include <petsclog.h>
 #include <petscvec.h>
 
 #include <array>
@@ -27,6 +28,8 @@ struct RunControl {
   std::string restart_file;
   std::string integrator = "ts";
   PetscReal fit_growth_from = -1;  // -fit_growth_from T: fit ln E_mag vs t for t >= T at the end (< 0: off)
+  PetscReal max_walltime = 0;      // -max_walltime S: end with a restart snapshot after the step that passes S seconds (0: off)
+  PetscLogDouble wall_start = 0;   // wall clock when the options were read (the -max_walltime origin)
 };
 
 struct Model {

@@ -1,5 +1,6 @@
 // Options of the core (-sph_*, -eos_*, -av_*, -ac_*, run control), validation of their values
 // and set-up of the particles from a setup or a restart file.
+#include <petsctime.h>
 #include <petscviewer.h>
 
 #include <cmath>
@@ -56,6 +57,10 @@ PetscErrorCode Sim::SetFromOptions() {
                              ctl_.migrate_margin, &ctl_.migrate_margin, nullptr));
   PetscCall(PetscOptionsInt("-progress_every", "Steps between progress lines", "", ctl_.progress_every, &ctl_.progress_every, nullptr));
   PetscCall(PetscOptionsInt("-max_steps", "Stop after this many steps", "", ctl_.max_steps, &ctl_.max_steps, nullptr));
+  PetscCall(PetscOptionsReal("-max_walltime", "End the run with a restart snapshot after the step that passes this many seconds of wall time (0: no limit)", "",
+                             ctl_.max_walltime, &ctl_.max_walltime, nullptr));
+  PetscCheck(ctl_.max_walltime >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_walltime %g: must be >= 0 seconds", (double)ctl_.max_walltime);
+  PetscCall(PetscTime(&ctl_.wall_start));
   PetscCall(PetscOptionsBool("-quiet", "Silence the progress line", "", ctl_.quiet, &ctl_.quiet, nullptr));
   PetscCall(PetscOptionsReal("-fit_growth_from", "At the end, print the least-squares growth rate of ln E_mag over t >= T (< 0: off)", "",
                              ctl_.fit_growth_from, &ctl_.fit_growth_from, nullptr));

@@ -5,8 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
+#include <string>
 
 #include "core/sim.hpp"
+#include "stepping/run_guard.hpp"
 
 namespace spmhd {
 
@@ -22,13 +25,16 @@ PetscErrorCode Sim::Run() {
                           m_.setup.c_str(), store_.GlobalCount(), par_.dim, (int)size, st_.Arkode() ? "arkode" : tstype, (double)st_.Time(),
                           (double)ctl_.t_final));
   }
+  RunGuard guard(m_);  // state guard, SIGTERM/SIGINT and -max_walltime
+  PetscCall(guard.Install());
   if (!restarted_) {
     PetscCall(st_.Start());
     PetscCall(out_.StartDiagnostics());
     PetscCall(out_.AppendDiagnostics(0));
-    PetscCall(out_.WriteNext());
+    // The next output time first: the snapshot records where the run goes on (a restart repeats it).
     out_.SetNextOutput(ctl_.output_dt > 0 ? st_.Time() + ctl_.output_dt : ctl_.t_final);
-  }
+    PetscCall(out_.WriteNext());
+  } else PetscCall(out_.ResumeDiagnostics());
   PetscCheck(st_.TimeStep() > 0 && std::isfinite(st_.TimeStep()), comm_, PETSC_ERR_FP, "time step is not positive (dt = %g)", (double)st_.TimeStep());
   PetscLogDouble wall0;
   PetscCall(PetscTime(&wall0));
@@ -38,7 +44,8 @@ PetscErrorCode Sim::Run() {
   PetscCall(PetscLogStagePush(ev.stage_step));
   PetscCall(rhs_.BuildHalo());
   const PetscReal dt_start = st_.TimeStep();
-  while (st_.Time() < ctl_.t_final - eps && st_.Step() - step0 < ctl_.max_steps) {
+  PetscBool stop = PETSC_FALSE, wrote = PETSC_FALSE;  // stop: a signal or -max_walltime; wrote: this step wrote a snapshot
+  while (st_.Time() < ctl_.t_final - eps && st_.Step() - step0 < ctl_.max_steps && !stop) {
     // A run that went unstable shows it in its time step: stop with the last good snapshot kept.
     PetscCheck(std::isfinite(st_.TimeStep()) && st_.TimeStep() > 1e-8 * dt_start, comm_, PETSC_ERR_FP,
                "time step collapsed to %g at t = %g, step %" PetscInt_FMT " (started at %g): the run went unstable; the last good snapshot is in %s",
@@ -49,31 +56,42 @@ PetscErrorCode Sim::Run() {
     PetscCall(st_.Step(dt));
     dt = st_.LastStep();
     dt_max = std::max(dt_max, dt);
+    PetscBool bad;
+    PetscCall(guard.Check(rhs_.Local(), &bad, &stop));
+    if (bad) {
+      std::string crash;
+      PetscCall(out_.WriteCrash(&crash));
+      SETERRQ(comm_, PETSC_ERR_FP, "state guard: %s after step %" PetscInt_FMT " at t = %.10g; that state is in %s, the earlier snapshots are kept in %s",
+              guard.Bad().Describe().c_str(), st_.Step(), (double)st_.Time(), crash.c_str(), ctl_.output_dir.c_str());
+    }
     // The row before migration: the last pass still matches the particles' order and positions.
     if (st_.Step() % ctl_.diag_every == 0) PetscCall(out_.AppendDiagnostics(dt));
     const bool done = st_.Time() >= ctl_.t_final - eps;
     const bool snap = st_.Time() >= out_.NextOutput() - eps || done;
-    const bool last = snap || st_.Step() - step0 >= ctl_.max_steps;
+    const bool last = snap || st_.Step() - step0 >= ctl_.max_steps || stop;
     // Snapshots (and the last step) are synchronisation points: migration and a fresh halo, as a
     // restart from them has, so that the restarted run repeats this one bit for bit.
     PetscCall(st_.Rebalance(last ? PETSC_TRUE : PETSC_FALSE));
+    wrote = snap ? PETSC_TRUE : PETSC_FALSE;
     if (snap) {
-      PetscCall(PetscLogStagePop());
-      PetscCall(out_.WriteNext());
-      PetscCall(PetscLogStagePush(ev.stage_step));
       PetscReal next = out_.NextOutput();
       while (next <= st_.Time() + eps && ctl_.output_dt > 0) next += ctl_.output_dt;
       if (ctl_.output_dt == 0) next = ctl_.t_final;
       out_.SetNextOutput(next);
+      PetscCall(PetscLogStagePop());
+      PetscCall(out_.WriteNext());
+      PetscCall(PetscLogStagePush(ev.stage_step));
     }
     PetscCall(out_.Progress(wall0, dt, done ? PETSC_TRUE : PETSC_FALSE));
   }
   PetscCall(PetscLogStagePop());
-  if (st_.Step() - step0 >= ctl_.max_steps && st_.Time() < ctl_.t_final - eps) {
-    // Stopped by -max_steps: keep the state so that -restart continues from here.
-    PetscCall(out_.WriteNext());
-    PetscCall(PetscPrintf(comm_, "stopped after -max_steps %" PetscInt_FMT " at t = %g\n", ctl_.max_steps, (double)st_.Time()));
+  const bool early = st_.Time() < ctl_.t_final - eps;
+  if (early && (stop || st_.Step() - step0 >= ctl_.max_steps)) {
+    // Stopped by -max_steps, a signal or -max_walltime: keep the state so that -restart continues from here.
+    if (!wrote) PetscCall(out_.WriteStop());
+    if (!stop) PetscCall(PetscPrintf(comm_, "stopped after -max_steps %" PetscInt_FMT " at t = %g\n", ctl_.max_steps, (double)st_.Time()));
   }
+  stop_signal_ = early && stop ? guard.Signal() : 0;
   PetscLogDouble wall1;
   PetscCall(PetscTime(&wall1));
   ArkodeIntegrator *ark = st_.Arkode();
@@ -90,6 +108,11 @@ PetscErrorCode Sim::Run() {
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dte, 1, MPIU_REAL, MPI_MIN, comm_));
     PetscCall(PetscPrintf(comm_, "resistivity: explicit diffusive limit %.6e, largest step %.6e (%.2f times the limit)\n", (double)dte,
                           (double)dt_max, (double)(dt_max / dte)));
+  }
+  if (early && stop) {
+    const char *why = guard.Signal() == SIGTERM ? "SIGTERM" : guard.Signal() == SIGINT ? "SIGINT" : "-max_walltime";
+    SETERRQ(comm_, PETSC_ERR_SIG, "stopped by %s after step %" PetscInt_FMT " at t = %.10g; restart snapshot %s (continue with -restart %s)", why,
+            st_.Step(), (double)st_.Time(), out_.LastWritten().c_str(), ctl_.output_dir.c_str());
   }
   PetscCall(out_.ExactError());
   if (ctl_.fit_growth_from >= 0) PetscCall(out_.ReportGrowthRate());

@@ -96,6 +96,7 @@ class Sim {
   PetscReal TimeStep() const { return st_.TimeStep(); }
   PetscInt Step() const { return st_.Step(); }
   PetscInt64 RhsEvaluations() const { return rhs_.Evaluations(); }
+  int StopSignal() const { return stop_signal_; }  // the signal that ended the last Run early (0: none)
 
  private:
   PetscErrorCode InsertInitialConditions(const InitialConditions &ic);
@@ -113,6 +114,7 @@ class Sim {
   Stepper st_{m_, rhs_, resist_};
   Output out_{m_, rhs_, st_};
   PetscBool restarted_ = PETSC_FALSE;
+  int stop_signal_ = 0;
 };
 
 }  // namespace spmhd

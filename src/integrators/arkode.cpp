@@ -5,6 +5,7 @@
 #include <sundials/sundials_linearsolver.h>
 
 #include "core/events.hpp"
+#include "core/guards.hpp"
 #include "resistivity/implicit.hpp"
 #include "rhs/rhs.hpp"
 
@@ -151,6 +152,7 @@ PetscErrorCode ArkodeIntegrator::Step(Vec U, PetscReal t, PetscReal dt_max, Pets
   PetscCall(VecGetLocalSize(U, &n));
   N_Vector y = N_VMake_Petsc(U, sunctx_);
   PetscCheck(y, comm_, PETSC_ERR_MEM, "N_VMake_Petsc failed");
+  ScopeExit release([&y] { N_VDestroy(y); });  // the wrapper, not U, on every path
   if (!mem_) {
     PetscCall(Create(y, t));
   } else if (reordered_ || n != nlocal_) {
@@ -171,7 +173,6 @@ PetscErrorCode ArkodeIntegrator::Step(Vec U, PetscReal t, PetscReal dt_max, Pets
   realtype tret = t;
   cb_err_ = 0;
   flag = ARKStepEvolve(mem_, t_stop, y, &tret, ARK_ONE_STEP);
-  N_VDestroy(y);
   PetscCheck(!cb_err_, comm_, PETSC_ERR_LIB, "ARKODE step from t = %g failed in a callback (%s; PETSc error %d above)", (double)t,
              ARKStepGetReturnFlagName(flag), (int)cb_err_);
   PetscCheck(flag >= 0, comm_, PETSC_ERR_CONV_FAILED, "ARKODE step from t = %g failed: %s", (double)t, ARKStepGetReturnFlagName(flag));

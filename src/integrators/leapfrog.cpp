@@ -2,6 +2,8 @@
 
 #include <petsc/private/tsimpl.h>
 
+#include "core/guards.hpp"
+
 namespace spmhd {
 
 namespace {
@@ -45,12 +47,12 @@ PetscErrorCode TSStep_Leapfrog(TS ts) {
   PetscInt n;
   PetscCall(VecGetLocalSize(ts->vec_sol, &n));
   const PetscInt np = n / lf->nvar, nv = lf->nvar, ix = lf->ix, iv = lf->iv, dim = lf->dim;
-  PetscScalar *y, *yh;
-  PetscScalar *F;
+  VecArray ya, yha, Fa;
   PetscCall(TSPreStage(ts, t));
-  PetscCall(VecGetArray(ts->vec_sol, &y));
-  PetscCall(VecGetArray(lf->work, &yh));
-  PetscCall(VecGetArray(lf->rate, &F));
+  PetscCall(ya.Get(ts->vec_sol));
+  PetscCall(yha.Get(lf->work));
+  PetscCall(Fa.Get(lf->rate));
+  PetscScalar *y = ya.data(), *yh = yha.data(), *F = Fa.data();
   for (PetscInt p = 0; p < np; ++p) {
     PetscScalar *s = y + p * nv, *h = yh + p * nv;
     const PetscScalar *f = F + p * nv;
@@ -60,22 +62,25 @@ PetscErrorCode TSStep_Leapfrog(TS ts) {
       if (k < ix || k >= ix + 3) s[k] = h[k] + 0.5 * dt * f[k];                   // predictor
     for (PetscInt d = 0; d < 3; ++d) s[ix + d] = h[ix + d];
   }
-  PetscCall(VecRestoreArray(lf->rate, &F));
-  PetscCall(VecRestoreArray(lf->work, &yh));
-  PetscCall(VecRestoreArray(ts->vec_sol, &y));
+  PetscCall(Fa.Restore());
+  PetscCall(yha.Restore());
+  PetscCall(ya.Restore());
   PetscCall(TSComputeRHSFunction(ts, t + dt, ts->vec_sol, lf->rate));
-  PetscCall(VecGetArray(ts->vec_sol, &y));
-  PetscCall(VecGetArray(lf->work, &yh));
-  PetscCall(VecGetArray(lf->rate, &F));
+  PetscCall(ya.Get(ts->vec_sol));
+  PetscCall(yha.Get(lf->work));
+  PetscCall(Fa.Get(lf->rate));
+  y = ya.data();
+  yh = yha.data();
+  F = Fa.data();
   for (PetscInt p = 0; p < np; ++p) {
     PetscScalar *s = y + p * nv, *h = yh + p * nv;
     const PetscScalar *f = F + p * nv;
     for (PetscInt k = 0; k < nv; ++k)
       if (k < ix || k >= ix + 3) s[k] = h[k] + 0.5 * dt * f[k];                   // kick
   }
-  PetscCall(VecRestoreArray(lf->rate, &F));
-  PetscCall(VecRestoreArray(lf->work, &yh));
-  PetscCall(VecRestoreArray(ts->vec_sol, &y));
+  PetscCall(Fa.Restore());
+  PetscCall(yha.Restore());
+  PetscCall(ya.Restore());
   PetscCall(TSPostStage(ts, t, 0, &ts->vec_sol));
   ts->ptime += dt;
   PetscFunctionReturn(0);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/guards.hpp"
 #include "mhd/mhd.hpp"
 
 namespace spmhd {
@@ -19,13 +20,13 @@ PetscErrorCode MagneticDiagnostics(Model &md, Rhs &rhs, Vec U, Diagnostics *dg) 
   PetscFunctionBegin;
   const StateLayout &lay = md.lay;
   const MhdParams &mp = md.par.mhd;
-  const PetscScalar *u;
+  VecArrayRead u;
   PetscInt n;
   PetscCall(VecGetLocalSize(U, &n));
   n /= lay.nvar;
-  PetscCall(VecGetArrayRead(U, &u));
-  const bool last = !md.ctl.diag_fresh && mp.formulation == Formulation::B && rhs.DivBLast() && rhs.SawPositions(u, n);
-  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscCall(u.Get(U));
+  const bool last = !md.ctl.diag_fresh && mp.formulation == Formulation::B && rhs.DivBLast() && rhs.SawPositions(u.data(), n);
+  PetscCall(u.Restore());
   std::vector<PetscReal> divB;
   const PetscReal *dB = rhs.DivBLast();
   if (!last) {
@@ -35,7 +36,7 @@ PetscErrorCode MagneticDiagnostics(Model &md, Rhs &rhs, Vec U, Diagnostics *dg) 
     dB = divB.data();
   }
   const LocalParticles &lp = rhs.Local();
-  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(u.Get(U));
   PetscReal loc[4] = {0, 0, 0, 0}, mx = 0;  // emag, eclean, sum err, count
   const PetscReal mu0 = mp.mu0, ch2 = lp.ch * lp.ch;
   const PetscReal psifac = mp.cleaning == Cleaning::Constrained ? lp.ch : 1.0;  // the psi slot holds psi/c_h (constrained)
@@ -59,7 +60,7 @@ PetscErrorCode MagneticDiagnostics(Model &md, Rhs &rhs, Vec U, Diagnostics *dg) 
       mx = std::max(mx, e);
     }
   }
-  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscCall(u.Restore());
   PetscReal glob[4];
   PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_REAL, MPI_SUM, md.comm));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &mx, 1, MPIU_REAL, MPI_MAX, md.comm));
@@ -73,13 +74,14 @@ PetscErrorCode MagneticDiagnostics(Model &md, Rhs &rhs, Vec U, Diagnostics *dg) 
 
 PetscErrorCode ComputeDiagnostics(Model &md, Rhs &rhs, Vec U, Diagnostics *dg) {
   PetscFunctionBegin;
-  const PetscScalar *u;
+  VecArrayRead ua;
   PetscInt n;
   PetscCall(VecGetLocalSize(U, &n));
   n /= md.lay.nvar;
   SwarmField<PetscReal> mass;
   PetscCall(mass.Get(md.store.swarm, fields::kMass));
-  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(ua.Get(U));
+  const PetscScalar *u = ua.data();
   PetscReal loc[5] = {0, 0, 0, 0, 0};
   for (PetscInt p = 0; p < n; ++p) {
     const PetscScalar *s = u + p * md.lay.nvar;
@@ -89,7 +91,7 @@ PetscErrorCode ComputeDiagnostics(Model &md, Rhs &rhs, Vec U, Diagnostics *dg) {
     if (md.lay.iu >= 0) loc[1] += m * s[md.lay.iu];
     for (int d = 0; d < 3; ++d) loc[2 + d] += m * v[d];
   }
-  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscCall(ua.Restore());
   PetscCall(mass.Restore());
   if (md.par.mhd.on) PetscCall(MagneticDiagnostics(md, rhs, U, dg));
   PetscReal glob[5];

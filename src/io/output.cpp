@@ -1,6 +1,8 @@
 #include "io/output.hpp"
 
 #include <petsctime.h>
+#include <dirent.h>
+#include <hdf5.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -8,14 +10,87 @@
 #include <cstdio>
 
 #include "core/events.hpp"
+#include "core/guards.hpp"
 #include "io/diagnostics.hpp"
 #include "io/snapshot.hpp"
 #include "mhd/mhd.hpp"
 #include "mhd/potentials.hpp"
+#include "stepping/run_guard.hpp"
 
 namespace spmhd {
 
 namespace {
+const char kDiagHeader[] = "step,time,dt,ekin,eint,emag,etot,px,py,pz,divB_mean,divB_max,eclean\n";
+
+// -restart DIR: the complete snap_*.h5 in DIR (opens, has /restart/state and the step and time
+// attributes) with the largest (step, time); rank 0 looks, every rank gets the name.
+PetscErrorCode NewestSnapshot(MPI_Comm comm, const std::string &dir, std::string *file) {
+  PetscFunctionBegin;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  char best[PETSC_MAX_PATH_LEN] = "";
+  if (!rank) {
+    H5E_auto2_t efunc;
+    void *edata;
+    H5Eget_auto2(H5E_DEFAULT, &efunc, &edata);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // a truncated file is skipped, not reported
+    long long best_step = -1;
+    double best_time = -1;
+    if (DIR *d = opendir(dir.c_str())) {
+      while (struct dirent *e = readdir(d)) {
+        const std::string name = e->d_name;
+        if (name.size() < 9 || name.compare(0, 5, "snap_") || name.compare(name.size() - 3, 3, ".h5")) continue;
+        const std::string path = dir + "/" + name;
+        const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+        if (f < 0) continue;
+        long long step = -1;
+        double t = -1;
+        bool ok = H5Lexists(f, "restart", H5P_DEFAULT) > 0 && H5Lexists(f, "restart/state", H5P_DEFAULT) > 0;
+        for (const char *an : {"step", "time"}) {
+          const hid_t a = ok ? H5Aopen(f, an, H5P_DEFAULT) : -1;
+          ok = a >= 0 && (an[0] == 's' ? H5Aread(a, H5T_NATIVE_LLONG, &step) : H5Aread(a, H5T_NATIVE_DOUBLE, &t)) >= 0;
+          if (a >= 0) H5Aclose(a);
+        }
+        H5Fclose(f);
+        if (ok && (step > best_step || (step == best_step && t > best_time))) {
+          best_step = step;
+          best_time = t;
+          std::snprintf(best, sizeof(best), "%s", path.c_str());
+        }
+      }
+      closedir(d);
+    }
+    H5Eset_auto2(H5E_DEFAULT, efunc, edata);
+  }
+  PetscCallMPI(MPI_Bcast(best, sizeof(best), MPI_CHAR, 0, comm));
+  PetscCheck(best[0], comm, PETSC_ERR_FILE_OPEN, "-restart %s: the directory holds no complete snapshot (snap_*.h5 with /restart/state)", dir.c_str());
+  *file = best;
+  PetscFunctionReturn(0);
+}
+
+// The swarm fields of the /restart group besides the state, with the global ids.
+struct RestartAccess {
+  SwarmField<PetscReal> aux, rate;
+  SwarmField<PetscInt64> gid;
+  SwarmField<PetscInt> flag;
+  PetscErrorCode Get(DM swarm) {
+    PetscFunctionBegin;
+    PetscCall(aux.Get(swarm, fields::kAux));
+    PetscCall(rate.Get(swarm, fields::kRate));
+    PetscCall(gid.Get(swarm, fields::kGid));
+    PetscCall(flag.Get(swarm, fields::kFlag));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode Restore() {
+    PetscFunctionBegin;
+    PetscCall(flag.Restore());
+    PetscCall(gid.Restore());
+    PetscCall(rate.Restore());
+    PetscCall(aux.Restore());
+    PetscFunctionReturn(0);
+  }
+};
+
 PetscErrorCode MakeDir(MPI_Comm comm, const std::string &dir) {
   PetscFunctionBegin;
   PetscMPIInt rank;
@@ -52,7 +127,7 @@ PetscErrorCode Output::StartDiagnostics() {
   if (!rank) {
     FILE *fp = std::fopen((m_.ctl.output_dir + "/diagnostics.csv").c_str(), "w");
     PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-output_dir: cannot write %s/diagnostics.csv", m_.ctl.output_dir.c_str());
-    std::fprintf(fp, "step,time,dt,ekin,eint,emag,etot,px,py,pz,divB_mean,divB_max,eclean\n");
+    std::fputs(kDiagHeader, fp);
     std::fclose(fp);
   }
   PetscFunctionReturn(0);
@@ -63,10 +138,10 @@ PetscErrorCode Output::StartDiagnostics() {
 PetscErrorCode Output::ExactError() {
   PetscFunctionBegin;
   if (!exact_B_ || !par_.mhd.on) PetscFunctionReturn(0);
-  Vec U;
-  PetscCall(m_.CreateStateVec(&U));
+  SwarmFieldVec U;
+  PetscCall(U.Create(store_.swarm, fields::kState));
   PetscCall(rhs_.Density(U));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(U.Destroy());
   const LocalParticles &lp = rhs_.Local();
   PetscReal loc[4] = {0, 0, 0, 0};  // sum |dB|, sum |Be|, sum |dB|^2, sum |Be|^2 (weights m/rho)
   for (PetscInt p = 0; p < lp.nown; ++p) {
@@ -93,11 +168,11 @@ PetscErrorCode Output::ExactError() {
 
 PetscErrorCode Output::AppendDiagnostics(PetscReal dt) {
   PetscFunctionBegin;
-  Vec U;
+  SwarmFieldVec U;
   Diagnostics dg;
-  PetscCall(m_.CreateStateVec(&U));
+  PetscCall(U.Create(store_.swarm, fields::kState));
   PetscCall(ComputeDiagnostics(m_, rhs_, U, &dg));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(U.Destroy());
   if (m_.ctl.fit_growth_from >= 0) emag_history_.emplace_back(st_.Time(), dg.emag);
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(m_.comm, &rank));
@@ -152,12 +227,70 @@ PetscErrorCode Output::Progress(double wall_start, PetscReal dt, PetscBool force
   PetscFunctionReturn(0);
 }
 
+std::string Output::SnapName(PetscInt index) const {
+  char name[64];
+  std::snprintf(name, sizeof(name), "snap_%05d.h5", (int)index);
+  return m_.ctl.output_dir + "/" + name;
+}
+
+// The snapshot records the output index and the next output time that follow it, so that a
+// restart from it goes on with the very names and times of the uninterrupted run.
 PetscErrorCode Output::WriteNext() {
   PetscFunctionBegin;
-  char name[64];
-  std::snprintf(name, sizeof(name), "snap_%05d.h5", (int)output_index_++);
-  PetscCall(WriteSnapshot(m_.ctl.output_dir + "/" + name));
+  last_written_ = SnapName(output_index_++);
+  PetscCall(WriteSnapshot(last_written_));
   PetscFunctionReturn(0);
+}
+
+// A snapshot between output times (-max_steps, a signal, -max_walltime): under the name the next
+// regular snapshot will have, which the continued run then overwrites, so that an interrupted and
+// restarted run leaves the snapshots of the uninterrupted one.
+PetscErrorCode Output::WriteStop() {
+  PetscFunctionBegin;
+  last_written_ = SnapName(output_index_);
+  PetscCall(WriteSnapshot(last_written_));
+  PetscFunctionReturn(0);
+}
+
+// The /restart group: the state, the switch state, the last rate and the boundary flags.
+void Output::RestartFields(PetscInt n, const PetscReal *state, const PetscReal *aux, const PetscReal *rate, const PetscInt *flag,
+                           std::vector<PetscReal> *flagr, std::vector<io::FieldView> *all) const {
+  const PetscInt nv = lay_.nvar;
+  all->push_back({"state", (int)nv, state, "restart"});
+  all->push_back({"aux", (int)kNaux, aux, "restart"});
+  all->push_back({"rate", (int)nv, rate, "restart"});
+  flagr->resize(n);
+  for (PetscInt p = 0; p < n; ++p) (*flagr)[p] = flag[p];
+  all->push_back({"flag", 1, flagr->data(), "restart"});
+}
+
+// Root attributes: time, step, setup, options, and what a restart needs to go on where this run goes on.
+io::SnapshotMeta Output::Meta() const {
+  const PotentialBackground &bg = par_.mhd.bg;
+  io::SnapshotMeta meta;
+  meta.time = st_.Time();
+  meta.step = st_.Step();
+  meta.dim = par_.dim;
+  meta.gamma = par_.gamma;
+  meta.setup = m_.setup;
+  meta.options = m_.options_string;
+  meta.extra_real["dt_next"] = st_.TimeStep();
+  meta.extra_real["next_output"] = next_output_;
+  meta.extra_int["output_index"] = output_index_;
+  meta.extra_int["nvar"] = lay_.nvar;
+  for (int d = 0; d < 3; ++d) {
+    const std::string ax(1, "xyz"[d]);
+    meta.extra_real["domain_lo_" + ax] = m_.dom.lo[d];
+    meta.extra_real["domain_hi_" + ax] = m_.dom.hi[d];
+    meta.extra_int["periodic_" + ax] = m_.dom.periodic[d];
+    meta.extra_real["m_.grid_lo" + ax] = m_.grid_lo[d];
+    meta.extra_real["m_.grid_hi" + ax] = m_.grid_hi[d];
+    meta.extra_real["bg_Bext_" + ax] = bg.Bext[d];
+    meta.extra_real["bg_Galpha_" + ax] = bg.Galpha[d];
+    meta.extra_real["bg_Gbeta_" + ax] = bg.Gbeta[d];
+  }
+  meta.extra_real["cell_min"] = m_.cell_min;
+  return meta;
 }
 
 // Snapshot of the current swarm state: output fields from a fresh density pass, plus the
@@ -166,13 +299,14 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
   PetscFunctionBegin;
   PetscCall(PetscLogStagePush(ev.stage_io));
   PetscCall(PetscLogEventBegin(ev.output, 0, 0, 0, 0));
-  Vec U;
-  PetscCall(m_.CreateStateVec(&U));
+  SwarmFieldVec U;
+  PetscCall(U.Create(store_.swarm, fields::kState));
   PetscCall(rhs_.Density(U));
   const LocalParticles &lp = rhs_.Local();
   const PetscInt n = lp.nown, nv = lay_.nvar;
-  const PetscScalar *u;
-  PetscCall(VecGetArrayRead(U, &u));
+  VecArrayRead ua;
+  PetscCall(ua.Get(U));
+  const PetscScalar *u = ua.data();
   std::vector<PetscReal> x(3 * n), v(3 * n), m(n), h(n), rho(n), uu(n), P(n);
   for (PetscInt p = 0; p < n; ++p) {
     for (int d = 0; d < 3; ++d) {
@@ -185,13 +319,8 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
     uu[p] = lay_.iu >= 0 ? u[p * nv + lay_.iu] : 0;
     P[p] = lp.Q(p, qP);
   }
-  SwarmField<PetscReal> aux, rate;
-  SwarmField<PetscInt64> gid;
-  SwarmField<PetscInt> flag;
-  PetscCall(aux.Get(store_.swarm, fields::kAux));
-  PetscCall(rate.Get(store_.swarm, fields::kRate));
-  PetscCall(gid.Get(store_.swarm, fields::kGid));
-  PetscCall(flag.Get(store_.swarm, fields::kFlag));
+  RestartAccess ra;
+  PetscCall(ra.Get(store_.swarm));
   std::vector<io::FieldView> fields = {{"x", 3, x.data()}, {"v", 3, v.data()},   {"m", 1, m.data()},
                                        {"h", 1, h.data()}, {"rho", 1, rho.data()}, {"u", 1, uu.data()},
                                        {"P", 1, P.data()}};
@@ -245,52 +374,122 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
     fields.push_back({"beta_euler", 1, ebeta.data()});
   }
   std::vector<io::FieldView> all = fields;
-  all.push_back({"state", (int)nv, u, "restart"});
-  all.push_back({"aux", (int)kNaux, aux.data(), "restart"});
-  all.push_back({"rate", (int)nv, rate.data(), "restart"});
-  std::vector<PetscReal> flagr(n);
-  for (PetscInt p = 0; p < n; ++p) flagr[p] = flag[p];
-  all.push_back({"flag", 1, flagr.data(), "restart"});
-  io::SnapshotMeta meta;
-  meta.time = st_.Time();
-  meta.step = st_.Step();
-  meta.dim = par_.dim;
-  meta.gamma = par_.gamma;
-  meta.setup = m_.setup;
-  meta.options = m_.options_string;
-  meta.extra_real["dt_next"] = st_.TimeStep();
-  meta.extra_real["next_output"] = next_output_;
-  meta.extra_int["output_index"] = output_index_;
-  meta.extra_int["nvar"] = nv;
-  for (int d = 0; d < 3; ++d) {
-    const std::string ax(1, "xyz"[d]);
-    meta.extra_real["domain_lo_" + ax] = m_.dom.lo[d];
-    meta.extra_real["domain_hi_" + ax] = m_.dom.hi[d];
-    meta.extra_int["periodic_" + ax] = m_.dom.periodic[d];
-    meta.extra_real["m_.grid_lo" + ax] = m_.grid_lo[d];
-    meta.extra_real["m_.grid_hi" + ax] = m_.grid_hi[d];
-    meta.extra_real["bg_Bext_" + ax] = bg.Bext[d];
-    meta.extra_real["bg_Galpha_" + ax] = bg.Galpha[d];
-    meta.extra_real["bg_Gbeta_" + ax] = bg.Gbeta[d];
-  }
-  meta.extra_real["cell_min"] = m_.cell_min;
-  PetscCall(io::WriteSnapshot(m_.comm, path, meta, n, gid.data(), all));
+  std::vector<PetscReal> flagr;
+  RestartFields(n, u, ra.aux.data(), ra.rate.data(), ra.flag.data(), &flagr, &all);
+  const io::SnapshotMeta meta = Meta();
+  PetscCall(io::WriteSnapshot(m_.comm, path, meta, n, ra.gid.data(), all));
   const std::string base = path.substr(path.find_last_of('/') + 1);
   const std::string xmf = path.substr(0, path.size() - 3) + ".xmf";
   PetscCall(io::WriteXdmf(m_.comm, xmf, base, store_.GlobalCount(), st_.Time(), fields));
-  PetscCall(flag.Restore());
-  PetscCall(gid.Restore());
-  PetscCall(rate.Restore());
-  PetscCall(aux.Restore());
-  PetscCall(VecRestoreArrayRead(U, &u));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(ra.Restore());
+  PetscCall(ua.Restore());
+  PetscCall(U.Destroy());
   PetscCall(PetscLogEventEnd(ev.output, 0, 0, 0, 0));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Output::ReadRestart(const std::string &file) {
+// The state after a step that failed the state guard, without a density pass (none may settle on
+// such a state): x, v, m, h, u, rho of the step's last pass where it covers the particles, and
+// the restart group. crash_NNNNN.h5 (NNNNN: the step), so that no restart takes it for a snapshot.
+PetscErrorCode Output::WriteCrash(std::string *path) {
   PetscFunctionBegin;
+  char name[64];
+  std::snprintf(name, sizeof(name), "crash_%05d.h5", (int)st_.Step());
+  *path = m_.ctl.output_dir + "/" + name;
+  PetscInt n;
+  PetscCall(store_.LocalSize(&n));
+  const PetscInt nv = lay_.nvar;
+  SwarmField<PetscReal> state, mass;
+  RestartAccess ra;
+  PetscCall(state.Get(store_.swarm, fields::kState));
+  PetscCall(mass.Get(store_.swarm, fields::kMass));
+  PetscCall(ra.Get(store_.swarm));
+  const PetscReal *aux = ra.aux.data();
+  std::vector<PetscReal> x(3 * n), v(3 * n), h(n), uu(n), rho;
+  for (PetscInt p = 0; p < n; ++p) {
+    for (int d = 0; d < 3; ++d) {
+      x[3 * p + d] = state[p * nv + lay_.ix + d];
+      v[3 * p + d] = state[p * nv + lay_.iv + d];
+    }
+    h[p] = aux[p * kNaux + aH];
+    uu[p] = lay_.iu >= 0 ? state[p * nv + lay_.iu] : 0;
+  }
+  std::vector<io::FieldView> all = {{"x", 3, x.data()}, {"v", 3, v.data()}, {"m", 1, mass.data()}, {"h", 1, h.data()}, {"u", 1, uu.data()}};
+  const LocalParticles &lp = rhs_.Local();
+  PetscInt covered = lp.nown == n ? 1 : 0;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &covered, 1, MPIU_INT, MPI_MIN, m_.comm));
+  if (covered) {
+    rho.resize(n);
+    for (PetscInt p = 0; p < n; ++p) rho[p] = lp.Q(p, qRho);
+    all.push_back({"rho", 1, rho.data()});
+  }
+  std::vector<PetscReal> flagr;
+  RestartFields(n, state.data(), aux, ra.rate.data(), ra.flag.data(), &flagr, &all);
+  PetscCall(io::WriteSnapshot(m_.comm, *path, Meta(), n, ra.gid.data(), all));
+  PetscCall(ra.Restore());
+  PetscCall(mass.Restore());
+  PetscCall(state.Restore());
+  PetscFunctionReturn(0);
+}
+
+// A restarted run keeps the rows of diagnostics.csv up to its restart step and drops the rest (the
+// interrupted run's rows after it), so that it leaves the rows of the uninterrupted run. Rows kept
+// feed the -fit_growth_from history.
+PetscErrorCode Output::ResumeDiagnostics() {
+  PetscFunctionBegin;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(m_.comm, &rank));
+  const std::string path = m_.ctl.output_dir + "/diagnostics.csv";
+  std::vector<PetscReal> hist;  // (t, E_mag) of the rows kept
+  int ok = 1;
+  if (!rank) {
+    std::vector<std::string> keep;
+    if (FILE *fp = std::fopen(path.c_str(), "r")) {
+      char line[4096];
+      while (std::fgets(line, sizeof(line), fp)) {
+        long long step;
+        double t, dt, ekin, eint, emag;
+        if (std::sscanf(line, "%lld,%lf,%lf,%lf,%lf,%lf", &step, &t, &dt, &ekin, &eint, &emag) == 6) {
+          if (step > st_.Step()) continue;
+          hist.push_back(t);
+          hist.push_back(emag);
+        } else if (!keep.empty()) continue;  // the header line only at the top
+        keep.emplace_back(line);
+      }
+      std::fclose(fp);
+    }
+    if (keep.empty()) keep.emplace_back(kDiagHeader);
+    FILE *fp = std::fopen(path.c_str(), "w");
+    ok = fp ? 1 : 0;
+    if (fp) {
+      for (const std::string &l : keep) std::fputs(l.c_str(), fp);
+      std::fclose(fp);
+    }
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, m_.comm));
+  PetscCheck(ok, m_.comm, PETSC_ERR_FILE_OPEN, "-output_dir: cannot write %s", path.c_str());
+  if (m_.ctl.fit_growth_from >= 0) {
+    PetscInt nh = (PetscInt)hist.size();
+    PetscCallMPI(MPI_Bcast(&nh, 1, MPIU_INT, 0, m_.comm));
+    hist.resize(nh);
+    PetscCallMPI(MPI_Bcast(hist.data(), (int)nh, MPIU_REAL, 0, m_.comm));
+    for (PetscInt k = 0; k + 1 < nh; k += 2) emag_history_.emplace_back(hist[k], hist[k + 1]);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Output::ReadRestart(const std::string &name) {
+  PetscFunctionBegin;
+  std::string file = name;
+  {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(m_.comm, &rank));
+    struct stat sb;
+    int isdir = !rank && stat(name.c_str(), &sb) == 0 && S_ISDIR(sb.st_mode) ? 1 : 0;
+    PetscCallMPI(MPI_Bcast(&isdir, 1, MPI_INT, 0, m_.comm));
+    if (isdir) PetscCall(NewestSnapshot(m_.comm, name, &file));
+  }
   io::SnapshotData sd;
   PetscCall(io::ReadSnapshot(m_.comm, file, &sd));
   auto need = [&](const char *key, int ncomp) -> const std::vector<PetscReal> * {
@@ -305,6 +504,16 @@ PetscErrorCode Output::ReadRestart(const std::string &file) {
              file.c_str(), lay_.nvar);
   PetscCheck(sd.meta.dim == par_.dim, m_.comm, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: written with -dim %" PetscInt_FMT ", run has -dim %" PetscInt_FMT,
              file.c_str(), sd.meta.dim, par_.dim);
+  {  // every row a state the run can go on from (the state guard's test of each step)
+    const auto *rho = need("rho", 1);
+    BadParticle bad;
+    FindBadParticle(lay_, sd.nlocal, state->data(), aux->data(), m->data(), rho ? rho->data() : nullptr, 1, sd.ids.data(), sd.row_start, &bad);
+    PetscInt64 gmin = bad.gid;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &gmin, 1, MPIU_INT64, MPI_MIN, m_.comm));
+    if (gmin != kNoParticle) PetscCall(ShareBadParticle(m_.comm, gmin, &bad));
+    PetscCheck(gmin == kNoParticle, m_.comm, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: row %lld, %s", file.c_str(), (long long)bad.row,
+               bad.Describe().c_str());
+  }
   auto R = [&](const std::string &k) {
     auto it = sd.meta.extra_real.find(k);
     return it == sd.meta.extra_real.end() ? 0.0 : it->second;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/model.hpp"
+#include "io/snapshot.hpp"
 #include "rhs/rhs.hpp"
 #include "stepping/stepper.hpp"
 
@@ -25,8 +26,14 @@ class Output {
   PetscErrorCode StartDiagnostics();             // diagnostics.csv with its header line
   PetscErrorCode AppendDiagnostics(PetscReal dt);
   PetscErrorCode WriteNext();                    // the next snap_NNNNN.h5
+  PetscErrorCode WriteStop();                    // a restart snapshot between output times (the next name, kept)
+  PetscErrorCode WriteCrash(std::string *path);  // crash_NNNNN.h5: the state that failed the state guard
   PetscErrorCode WriteSnapshot(const std::string &path);
-  PetscErrorCode ReadRestart(const std::string &file);  // particles, time and output state from a snapshot
+  // Particles, time and output state from a snapshot (or from DIR's newest complete one), each row
+  // validated as the state guard tests a step.
+  PetscErrorCode ReadRestart(const std::string &file);
+  PetscErrorCode ResumeDiagnostics();            // after a restart: diagnostics.csv rows up to its step
+  const std::string &LastWritten() const { return last_written_; }
   PetscErrorCode Progress(double wall_start, PetscReal dt, PetscBool force);
   PetscErrorCode ExactError();                   // relative L1/L2 error of B against the setup's exact field
   PetscErrorCode ReportGrowthRate();             // -fit_growth_from
@@ -45,6 +52,11 @@ class Output {
   PetscReal next_output_ = 0;
   std::vector<std::pair<PetscReal, PetscReal>> emag_history_;  // (t, E_mag) of each diagnostics row (-fit_growth_from)
   ExactField exact_B_;
+  std::string last_written_;
+  std::string SnapName(PetscInt index) const;
+  io::SnapshotMeta Meta() const;
+  void RestartFields(PetscInt n, const PetscReal *state, const PetscReal *aux, const PetscReal *rate, const PetscInt *flag,
+                     std::vector<PetscReal> *flagr, std::vector<io::FieldView> *all) const;
 };
 
 }  // namespace spmhd

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/events.hpp"
+#include "core/guards.hpp"
 #include "mhd/potentials.hpp"
 
 namespace spmhd {
@@ -101,13 +102,13 @@ PetscErrorCode ResistIntegration::ResidualRHS(Vec U, Vec G) {
   PetscFunctionBegin;
   LocalParticles &lp = rhs_.Local();
   const NeighbourList &nl = rhs_.List();
-  PetscScalar *g;
+  VecArray g;
   PetscCall(rhs_.PrepareAt(U));
   PetscCall(VecSet(G, 0.0));
-  PetscCall(VecGetArray(G, &g));
+  PetscCall(g.Get(G));
   PetscReal dt_eta;
-  PetscCall(OhmicRates(par_, lay_, nl, lp, PETSC_TRUE, PETSC_FALSE, g, &dt_eta));
-  PetscCall(VecRestoreArray(G, &g));
+  PetscCall(OhmicRates(par_, lay_, nl, lp, PETSC_TRUE, PETSC_FALSE, g.data(), &dt_eta));
+  PetscCall(g.Restore());
   PetscFunctionReturn(0);
 }
 
@@ -144,8 +145,9 @@ PetscErrorCode ResistIntegration::Substep(PetscReal dt) {
   const PetscBool cn = par_.mhd.resist.split == EtaSplit::CrankNicolson ? PETSC_TRUE : PETSC_FALSE;
   const PetscReal theta = cn ? 0.5 : 1.0;
   const PetscInt nv = lay_.nvar;
-  Vec U, r, y;
-  PetscCall(m_.CreateStateVec(&U));
+  SwarmFieldVec U;
+  OwnedVec r, y;
+  PetscCall(U.Create(m_.store.swarm, fields::kState));
   PetscInt nrow;
   PetscCall(VecGetLocalSize(U, &nrow));
   Mat A;
@@ -156,16 +158,16 @@ PetscErrorCode ResistIntegration::Substep(PetscReal dt) {
     const PetscReal eta = lp.Q(p, qEta), h = lp.Q(p, qH);
     if (eta > 0) rhs_.NoteDiffusiveLimit(par_.mhd.resist.cfl * h * h / eta);
   }
-  PetscCall(VecDuplicate(U, &r));
-  PetscCall(VecDuplicate(U, &y));
+  PetscCall(r.Duplicate(U));
+  PetscCall(y.Duplicate(U));
   PetscCall(VecCopy(U, y));
   PetscCall(VecSet(r, 0.0));
   if (cn) {
-    PetscScalar *rr;
+    VecArray rr;
     PetscReal dt_eta;
-    PetscCall(VecGetArray(r, &rr));
-    PetscCall(OhmicRates(par_, lay_, nl, lp, PETSC_TRUE, PETSC_FALSE, rr, &dt_eta));
-    PetscCall(VecRestoreArray(r, &rr));
+    PetscCall(rr.Get(r));
+    PetscCall(OhmicRates(par_, lay_, nl, lp, PETSC_TRUE, PETSC_FALSE, rr.data(), &dt_eta));
+    PetscCall(rr.Restore());
   }
   PetscCall(VecAYPX(r, (1 - theta) * dt, U));  // r = y^n + (1 - theta) dt L y^n
   PetscCall(PetscLogEventBegin(ev.resist_solve, 0, 0, 0, 0));
@@ -177,10 +179,10 @@ PetscErrorCode ResistIntegration::Substep(PetscReal dt) {
   // the SPH Laplacian).
   const bool vp = lay_.iA >= 0;
   const PetscInt slot = vp ? lay_.iA : lay_.iB;
-  PetscScalar *u;
-  const PetscScalar *yy;
-  PetscCall(VecGetArray(U, &u));
-  PetscCall(VecGetArrayRead(y, &yy));
+  VecArray u;
+  VecArrayRead yy;
+  PetscCall(u.Get(U));
+  PetscCall(yy.Get(y));
   Bnew_.assign(3 * lp.nloc, 0.0);
   for (PetscInt p = 0; p < lp.nown; ++p) {
     if (lp.Q(p, qFlag) != 0) {
@@ -194,7 +196,7 @@ PetscErrorCode ResistIntegration::Substep(PetscReal dt) {
       if (vp) lp.S[p * nv + slot + d] = yy[p * nv + slot + d];
     }
   }
-  PetscCall(VecRestoreArrayRead(y, &yy));
+  PetscCall(yy.Restore());
   if (vp) {  // B^{n+1} = B_ext + curl A'^{n+1} by the formulation's field pass on the new A'
     PetscCall(halo.Bcast(nv, lp.S.data(), lay_.ix));
     PetscCall(MhdFormulation(par_).field(par_, lay_, nl, lp));
@@ -217,10 +219,10 @@ PetscErrorCode ResistIntegration::Substep(PetscReal dt) {
       u[p * nv + lay_.iu] += q;
     }
   }
-  PetscCall(VecRestoreArray(U, &u));
-  PetscCall(VecDestroy(&y));
-  PetscCall(VecDestroy(&r));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(u.Restore());
+  PetscCall(y.Destroy());
+  PetscCall(r.Destroy());
+  PetscCall(U.Destroy());
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/events.hpp"
+#include "core/guards.hpp"
 #include "kinematic/kinematic.hpp"
 #include "mhd/mhd.hpp"
 #include "mhd/potentials.hpp"
@@ -289,13 +290,13 @@ PetscErrorCode Rhs::Compute(PetscReal t, Vec U, Vec F) {
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(ev.rhs, 0, 0, 0, 0));
   t_rhs_ = t;
-  const PetscScalar *u;
-  PetscScalar *f;
-  PetscCall(VecGetArrayRead(U, &u));
-  PetscCall(VecGetArray(F, &f));
-  PetscCall(PrepareLocal(u, PETSC_FALSE, f));
-  PetscCall(VecRestoreArray(F, &f));
-  PetscCall(VecRestoreArrayRead(U, &u));
+  VecArrayRead u;
+  VecArray f;
+  PetscCall(u.Get(U));
+  PetscCall(f.Get(F));
+  PetscCall(PrepareLocal(u.data(), PETSC_FALSE, f.data()));
+  PetscCall(f.Restore());
+  PetscCall(u.Restore());
   ++nrhs_;
   PetscCall(PetscLogEventEnd(ev.rhs, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -310,10 +311,10 @@ PetscErrorCode Rhs::PrepareAt(Vec U) {
   PetscCall(PetscObjectGetId((PetscObject)U, &id));
   PetscCall(PetscObjectStateGet((PetscObject)U, &st));
   if (id == prep_id_ && st == prep_state_) PetscFunctionReturn(0);
-  const PetscScalar *u;
-  PetscCall(VecGetArrayRead(U, &u));
-  PetscCall(PrepareLocal(u, PETSC_TRUE, nullptr));
-  PetscCall(VecRestoreArrayRead(U, &u));
+  VecArrayRead u;
+  PetscCall(u.Get(U));
+  PetscCall(PrepareLocal(u.data(), PETSC_TRUE, nullptr));
+  PetscCall(u.Restore());
   prep_id_ = id;
   prep_state_ = st;
   PetscFunctionReturn(0);
@@ -329,13 +330,13 @@ PetscErrorCode Rhs::ComputeFresh(PetscReal t, Vec U, Vec F) {
              "state and rate Vecs need %" PetscInt_FMT " local entries (%" PetscInt_FMT " particles x %" PetscInt_FMT "), got %" PetscInt_FMT " and %" PetscInt_FMT,
              n * lay_.nvar, n, lay_.nvar, nu, nf);
   {
-    const PetscScalar *u;
+    VecArrayRead u;
     SwarmField<PetscReal> aux;
-    PetscCall(VecGetArrayRead(U, &u));
+    PetscCall(u.Get(U));
     PetscCall(aux.Get(store_.swarm, fields::kAux));
-    PetscCall(BuildHaloFrom(u, aux.data()));
+    PetscCall(BuildHaloFrom(u.data(), aux.data()));
     PetscCall(aux.Restore());
-    PetscCall(VecRestoreArrayRead(U, &u));
+    PetscCall(u.Restore());
   }
   PetscCall(Compute(t, U, F));
   PetscFunctionReturn(0);
@@ -351,30 +352,30 @@ bool Rhs::SawPositions(const PetscReal *u, PetscInt n) const {
 
 PetscErrorCode Rhs::Density(Vec U) {
   PetscFunctionBegin;
-  const PetscScalar *u;
-  PetscCall(VecGetArrayRead(U, &u));
-  PetscCall(PrepareLocal(u, PETSC_TRUE, nullptr));
-  PetscCall(VecRestoreArrayRead(U, &u));
+  VecArrayRead u;
+  PetscCall(u.Get(U));
+  PetscCall(PrepareLocal(u.data(), PETSC_TRUE, nullptr));
+  PetscCall(u.Restore());
   PetscFunctionReturn(0);
 }
 
 // -mhd_smooth_every: B_i <- sum_j B_j (m_j/rho_j) W_ij / sum_j (m_j/rho_j) W_ij (talk notes, "smoothing of the field").
 PetscErrorCode Rhs::SmoothMagneticField() {
   PetscFunctionBegin;
-  Vec U;
-  PetscCall(m_.CreateStateVec(&U));
+  SwarmFieldVec U;
+  PetscCall(U.Create(store_.swarm, fields::kState));
   PetscCall(Density(U));
   std::vector<PetscReal> Bs(3 * lp_.nown);
   PetscCall(MhdSmoothB(par_, nl_, lp_, Bs.data()));
-  PetscScalar *u;
-  PetscCall(VecGetArray(U, &u));
+  VecArray u;
+  PetscCall(u.Get(U));
   for (PetscInt p = 0; p < lp_.nown; ++p) {
     if (lp_.Q(p, qFlag) != 0) continue;
     const PetscReal f = par_.mhd.induction == Induction::BOverRho ? 1.0 / lp_.Q(p, qRho) : 1.0;
     for (int d = 0; d < 3; ++d) u[p * lay_.nvar + lay_.iB + d] = f * Bs[3 * p + d];
   }
-  PetscCall(VecRestoreArray(U, &u));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(u.Restore());
+  PetscCall(U.Destroy());
   PetscFunctionReturn(0);
 }
 

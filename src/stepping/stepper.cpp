@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/events.hpp"
+#include "core/guards.hpp"
 #include "integrators/leapfrog.hpp"
 #include "kinematic/kinematic.hpp"
 #include "sph/switches.hpp"
@@ -107,16 +108,16 @@ PetscErrorCode Stepper::Start() {
   PetscFunctionBegin;
   if (started_) PetscFunctionReturn(0);
   PetscCheck(store_.swarm, m_.comm, PETSC_ERR_ORDER, "SpmhdSetUp() must come before the first step");
-  Vec U, Rv;
+  SwarmFieldVec U, Rv;
   dt_next_ = 0;
   rhs_.SetStepHint(0);
   PetscCall(rhs_.BuildHalo());
-  PetscCall(m_.CreateStateVec(&U));
-  PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, fields::kRate, &Rv));
+  PetscCall(U.Create(store_.swarm, fields::kState));
+  PetscCall(Rv.Create(store_.swarm, fields::kRate));
   rhs_.ResetStageLimit();
   PetscCall(rhs_.Compute(time_, U, Rv));
-  PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, fields::kRate, &Rv));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(Rv.Destroy());
+  PetscCall(U.Destroy());
   PetscCall(CollectStageLimit());
   started_ = PETSC_TRUE;
   PetscFunctionReturn(0);
@@ -177,13 +178,13 @@ PetscErrorCode Stepper::Rebalance(PetscBool force) {
 // One step of the TS on the zero-copy state Vec.
 PetscErrorCode Stepper::StepTS(PetscReal dt) {
   PetscFunctionBegin;
-  Vec U, R = nullptr;
-  PetscCall(m_.CreateStateVec(&U));
+  SwarmFieldVec U, R;
+  PetscCall(U.Create(store_.swarm, fields::kState));
   PetscBool lf;
   PetscCall(PetscObjectTypeCompare((PetscObject)ts_, TSLEAPFROG, &lf));
   if (lf) {
     PetscCall(TSLeapfrogSetLayout(ts_, lay_.nvar, lay_.ix, lay_.iv, par_.dim));
-    PetscCall(DMSwarmCreateGlobalVectorFromField(store_.swarm, fields::kRate, &R));
+    PetscCall(R.Create(store_.swarm, fields::kRate));
     PetscCall(TSLeapfrogSetRate(ts_, R));
   }
   if (resist_.Scheme().imex) PetscCall(resist_.SizeJacobian(ts_, U));
@@ -199,9 +200,9 @@ PetscErrorCode Stepper::StepTS(PetscReal dt) {
   PetscCall(TSGetTime(ts_, &time_));
   if (lf) {
     PetscCall(TSLeapfrogSetRate(ts_, nullptr));
-    PetscCall(DMSwarmDestroyGlobalVectorFromField(store_.swarm, fields::kRate, &R));
+    PetscCall(R.Destroy());
   }
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(U.Destroy());
   PetscCall(CollectStageLimit());
   dt_last_ = dt;
   ++step_;
@@ -211,12 +212,12 @@ PetscErrorCode Stepper::StepTS(PetscReal dt) {
 // One ARKODE step (it may take less than dt when its error controller asks for it).
 PetscErrorCode Stepper::StepArkode(PetscReal dt, PetscReal t_stop) {
   PetscFunctionBegin;
-  Vec U;
-  PetscCall(m_.CreateStateVec(&U));
+  SwarmFieldVec U;
+  PetscCall(U.Create(store_.swarm, fields::kState));
   rhs_.ResetStageLimit();
   PetscReal t_new;
   PetscCall(ark_->Step(U, time_, dt, t_stop, &t_new));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(U.Destroy());
   PetscCall(CollectStageLimit());
   dt_last_ = t_new - time_;
   time_ = t_new;

@@ -232,13 +232,14 @@ conservation)
   done
   ;;
 restart)
-  # 20 steps equal 10 steps + restart + 10 steps to the last bit (rk4 and leapfrog, 2 ranks).
+  # 20 steps equal 10 steps + restart + 10 steps to the last bit (rk4 and leapfrog, 2 ranks). A stop
+  # snapshot takes the name of the next regular one, which the continued run overwrites.
   for ts in "-ts_type rk" "-ts_type leapfrog" "-ts_type rk -av_switch cd10"; do
     base="-setup kelvin_helmholtz -nx 32 $ts -t_final 10 -quiet"
     run $MPI -n 2 $BIN $base -max_steps 20 -output_dir $W/a
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b -restart $W/b/snap_00001.h5
-    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00002.h5 x,v,rho,h,u,restart/state,restart/aux,restart/rate 0 | sed "s/^/[$ts] /" || fail=1
+    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00001.h5 x,v,rho,h,u,restart/state,restart/aux,restart/rate 0 | sed "s/^/[$ts] /" || fail=1
   done
   ;;
 bad_input)
@@ -486,7 +487,7 @@ potentials_ranks)
     run $MPI -n 2 $BIN $base -max_steps 20 -output_dir $W/a
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b -restart $W/b/snap_00001.h5
-    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00002.h5 x,v,B,restart/state 0 | sed "s/^/[$f restart] /" || fail=1
+    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00001.h5 x,v,B,restart/state 0 | sed "s/^/[$f restart] /" || fail=1
   done
   ;;
 roberts_dynamo)

@@ -1,0 +1,148 @@
+#include "stepping/run_guard.hpp"
+
+#include <petsctime.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace spmhd {
+
+namespace {
+volatile std::sig_atomic_t g_signal = 0;  // the first SIGTERM/SIGINT caught during Run
+
+extern "C" void OnStopSignal(int sig) {
+  if (g_signal) {  // a second signal: end now, the way the signal does by default
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_signal = sig;
+}
+
+void Name(BadParticle *b, const char *what, PetscInt comp) {
+  if (comp >= 0) std::snprintf(b->what, sizeof(b->what), "%s[%d]", what, (int)comp);
+  else std::snprintf(b->what, sizeof(b->what), "%s", what);
+}
+
+// Name of state slot k ("x", "v", or the layout's name for it) and its component.
+void SlotName(const StateLayout &lay, PetscInt k, BadParticle *b) {
+  if (k >= lay.ix && k < lay.ix + 3) return Name(b, "x", k - lay.ix);
+  if (k >= lay.iv && k < lay.iv + 3) return Name(b, "v", k - lay.iv);
+  const std::string *best = nullptr;
+  PetscInt off = -1, next = lay.nvar;
+  for (const auto &nm : lay.names)
+    if (nm.second <= k && nm.second > off) {
+      off = nm.second;
+      best = &nm.first;
+    }
+  for (const auto &nm : lay.names)
+    if (nm.second > off && nm.second < next) next = nm.second;
+  if (!best) return Name(b, "state", k);
+  Name(b, best->c_str(), next - off > 1 ? k - off : -1);
+}
+}  // namespace
+
+std::string BadParticle::Describe() const {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "particle id %lld: %s = %g (%s)", (long long)gid, what, (double)value,
+                std::isfinite(value) ? "not positive" : "not finite");
+  return buf;
+}
+
+void FindBadParticle(const StateLayout &lay, PetscInt n, const PetscReal *state, const PetscReal *aux, const PetscReal *mass,
+                     const PetscReal *rho, PetscInt rho_stride, const PetscInt64 *gid, PetscInt64 row0, BadParticle *bad) {
+  *bad = BadParticle();
+  const PetscInt nv = lay.nvar;
+  for (PetscInt p = 0; p < n; ++p) {
+    if (gid[p] >= bad->gid) continue;
+    BadParticle b;
+    const PetscReal *s = state + p * nv;
+    for (PetscInt k = 0; k < nv && !b.Found(); ++k)
+      if (!std::isfinite(s[k]) || (k == lay.iu && !(s[k] > 0))) {
+        SlotName(lay, k, &b);
+        b.value = s[k];
+        b.gid = gid[p];
+      }
+    const PetscReal h = aux[p * kNaux + aH];
+    auto positive = [&](const char *what, PetscReal v) {
+      if (b.Found() || (std::isfinite(v) && v > 0)) return;
+      Name(&b, what, -1);
+      b.value = v;
+      b.gid = gid[p];
+    };
+    positive("h", h);
+    positive("m", mass[p]);
+    if (rho) positive("rho", rho[p * rho_stride]);
+    if (b.Found()) {
+      b.row = row0 + p;
+      *bad = b;
+    }
+  }
+}
+
+PetscErrorCode ShareBadParticle(MPI_Comm comm, PetscInt64 gid_min, BadParticle *bad) {
+  PetscFunctionBegin;
+  PetscMPIInt rank, size, owner;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscMPIInt mine = bad->gid == gid_min ? rank : size;
+  PetscCallMPI(MPI_Allreduce(&mine, &owner, 1, MPI_INT, MPI_MIN, comm));
+  PetscCallMPI(MPI_Bcast(bad, (int)sizeof(BadParticle), MPI_BYTE, owner, comm));
+  PetscFunctionReturn(0);
+}
+
+RunGuard::~RunGuard() {
+  if (!installed_) return;
+  sigaction(SIGTERM, &old_term_, nullptr);
+  sigaction(SIGINT, &old_int_, nullptr);
+  g_signal = 0;
+}
+
+PetscErrorCode RunGuard::Install() {
+  PetscFunctionBegin;
+  struct sigaction sa;
+  std::memset(&sa, 0, sizeof(sa));
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  g_signal = 0;
+  PetscCheck(sigaction(SIGTERM, &sa, &old_term_) == 0 && sigaction(SIGINT, &sa, &old_int_) == 0, m_.comm, PETSC_ERR_SYS,
+             "cannot install the SIGTERM/SIGINT handlers");
+  installed_ = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RunGuard::Check(const LocalParticles &lp, PetscBool *bad, PetscBool *stop) {
+  PetscFunctionBegin;
+  PetscInt n;
+  PetscCall(m_.store.LocalSize(&n));
+  SwarmField<PetscReal> st, aux, mass;
+  SwarmField<PetscInt64> gid;
+  PetscCall(st.Get(m_.store.swarm, fields::kState));
+  PetscCall(aux.Get(m_.store.swarm, fields::kAux));
+  PetscCall(mass.Get(m_.store.swarm, fields::kMass));
+  PetscCall(gid.Get(m_.store.swarm, fields::kGid));
+  const PetscReal *rho = lp.nown == n && (PetscInt)lp.q.size() >= n * kNq ? &lp.q[qRho] : nullptr;
+  FindBadParticle(m_.lay, n, st.data(), aux.data(), mass.data(), rho, kNq, gid.data(), 0, &bad_);
+  PetscCall(gid.Restore());
+  PetscCall(mass.Restore());
+  PetscCall(aux.Restore());
+  PetscCall(st.Restore());
+  PetscInt64 wall = 0;
+  if (m_.ctl.max_walltime > 0) {
+    PetscLogDouble now;
+    PetscCall(PetscTime(&now));
+    wall = now - m_.ctl.wall_start >= m_.ctl.max_walltime ? 1 : 0;
+  }
+  // One allreduce: the lowest failing id, the largest signal number caught and the wall-time flag.
+  PetscInt64 loc[3] = {bad_.gid, -(PetscInt64)g_signal, -wall}, glob[3];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_INT64, MPI_MIN, m_.comm));
+  *bad = glob[0] != kNoParticle ? PETSC_TRUE : PETSC_FALSE;
+  if (*bad) PetscCall(ShareBadParticle(m_.comm, glob[0], &bad_));
+  signal_ = (int)-glob[1];
+  wall_ = glob[2] != 0;
+  *stop = signal_ || wall_ ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd
