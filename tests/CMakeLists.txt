@@ -38,6 +38,7 @@ endif()
 
 spmhd_test_exe(sod_error cases/sod_error.cpp)
 spmhd_test_exe(snapcmp cases/snapcmp.cpp)
+spmhd_test_exe(state_guard cases/state_guard.cpp)
 spmhd_test_exe(resist_operator cases/resist_operator.cpp)
 # Assembled Ohmic matrix vs explicit RHS (1e-12) on 1 and 2 ranks, B and B/rho, 2D and 3D, eta(x).
 set(RESIST_OP_ARGS -setup resistive_diffusion -mhd_eta 0.01 -nx 16 -quiet)
@@ -48,7 +49,7 @@ spmhd_mpi_test(NAME resist.operator.3d.np2 NP 2 COMMAND $<TARGET_FILE:resist_ope
 # Case tests (tests/cases/cases.sh): each asserts numbers against tolerances.
 foreach(t lattice_density ranks sod sod_switches conservation restart bad_input help mhd_derivs mhd_energy mhd_ranks mhd_options orszag_tang alfven divb_advection brio_wu mhd_smooth_mu0
        resist_decay resist_implicit resist_energy resist_ts_arkode resist_ranks resist_bad_ksp resist_options
-       potentials_loop potentials_uniform potentials_switch potentials_options potentials_ranks roberts_dynamo diag_reuse list_reuse)
+       potentials_loop potentials_uniform potentials_switch potentials_options potentials_ranks roberts_dynamo diag_reuse list_reuse reliability)
   add_test(NAME case.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cases/cases.sh ${t} ${CMAKE_BINARY_DIR})
   set_tests_properties(case.${t} PROPERTIES TIMEOUT 1200)
 endforeach()

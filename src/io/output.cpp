@@ -15,7 +15,7 @@
 #include "io/snapshot.hpp"
 #include "mhd/mhd.hpp"
 #include "mhd/potentials.hpp"
-#include "stepping/run_guard.hpp"
+#include "particles/check.hpp"
 
 namespace spmhd {
 

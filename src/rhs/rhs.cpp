@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/events.hpp"
 #include "core/guards.hpp"
 #include "kinematic/kinematic.hpp"
 #include "mhd/mhd.hpp"
 #include "mhd/potentials.hpp"
+#include "particles/check.hpp"
 #include "sph/density.hpp"
 #include "sph/eos.hpp"
 #include "sph/force.hpp"
@@ -79,7 +81,7 @@ PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
 
 // The halo still covers every interaction when the halo width exceeds the largest support
 // plus twice the largest displacement since it was built (plus the excursion it was built for).
-PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid) {
+PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite) {
   PetscFunctionBegin;
   PetscReal disp = 0;
   for (PetscInt p = 0; p < lp_.nown; ++p) {
@@ -90,8 +92,10 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid) {
     }
     disp = std::max(disp, d2);
   }
-  PetscReal loc[2] = {std::sqrt(disp), hmax_local}, glob[2];
-  PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPIU_REAL, MPI_MAX, comm_));
+  // The third entry: some owned state holds a non-finite value (*nonfinite on entry, this rank).
+  PetscReal loc[3] = {std::sqrt(disp), hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
+  if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
   const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
   *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
@@ -144,8 +148,18 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       lp_.Q(p, qFlag) = flag[p];
       hmax = std::max(hmax, lp_.Q(p, qH));
     }
-    PetscBool valid;
-    PetscCall(HaloValid(hmax, &valid));
+    PetscBool valid, nonfinite = PETSC_FALSE;
+    if (attempt == 0) {
+      for (PetscInt k = 0; k < nown * nvar && !nonfinite; ++k) nonfinite = std::isfinite(u[k]) ? PETSC_FALSE : PETSC_TRUE;
+    }
+    PetscCall(HaloValid(hmax, &valid, attempt == 0 ? &nonfinite : nullptr));
+    if (nonfinite) {
+      // No neighbour search or density pass can take a non-finite state: the rates carry the
+      // non-finite values on (the state guard stops the run after the step, naming the particle),
+      // and a pass without rates (output, implicit solves) stops here.
+      PetscCall(NonFiniteState(u, for_output, rates));
+      PetscFunctionReturn(0);
+    }
     if (!valid) {
       PetscCall(BuildHaloFrom(u, aux));
       continue;
@@ -178,7 +192,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
                outgrown);
     hmax = 0;
     for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
-    PetscCall(HaloValid(hmax, &valid));
+    PetscCall(HaloValid(hmax, &valid, nullptr));
     if (valid) break;
     for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);
     PetscCall(BuildHaloFrom(u, aux));
@@ -255,6 +269,37 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   PetscCall(massf.Restore());
   PetscCall(auxf.Restore());
   PetscFunctionReturn(0);
+}
+
+// A state with a non-finite value reached an evaluation: the rates of each such particle are NaN
+// and the others' zero (the step ends and the state guard names the particle); without rates, an
+// error naming the particle.
+PetscErrorCode Rhs::NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates) {
+  PetscFunctionBegin;
+  const PetscInt nvar = lay_.nvar;
+  PetscInt nown;
+  PetscCall(store_.LocalSize(&nown));
+  nl_valid_ = PETSC_FALSE;
+  lp_.nown = lp_.nloc = 0;  // no pass holds: nothing may read the last one's quantities
+  if (!for_output) {
+    for (PetscInt p = 0; p < nown; ++p) {
+      bool bad = false;
+      for (PetscInt k = 0; k < nvar; ++k) bad = bad || !std::isfinite(u[p * nvar + k]);
+      std::fill(rates + p * nvar, rates + (p + 1) * nvar, bad ? std::numeric_limits<PetscReal>::quiet_NaN() : 0.0);
+    }
+    PetscFunctionReturn(0);
+  }
+  SwarmField<PetscReal> aux, mass;
+  SwarmField<PetscInt64> gid;
+  PetscCall(aux.Get(store_.swarm, fields::kAux));
+  PetscCall(mass.Get(store_.swarm, fields::kMass));
+  PetscCall(gid.Get(store_.swarm, fields::kGid));
+  BadParticle bad;
+  FindBadParticle(lay_, nown, u, aux.data(), mass.data(), nullptr, 1, gid.data(), 0, &bad);
+  PetscInt64 gmin = bad.gid;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &gmin, 1, MPIU_INT64, MPI_MIN, comm_));
+  PetscCall(ShareBadParticle(comm_, gmin, &bad));
+  SETERRQ(comm_, PETSC_ERR_FP, "state guard: %s reached a density pass at t = %g", bad.Describe().c_str(), (double)t_rhs_);
 }
 
 // After the density pass and the EOS: B on owned particles from -mhd_formulation (optionally

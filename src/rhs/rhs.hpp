@@ -79,7 +79,8 @@ class Rhs {
 
  private:
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates);
-  PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid);
+  PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite);
+  PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
   PetscErrorCode BuildNeighbours();
   PetscErrorCode MagneticFieldLocal();
 

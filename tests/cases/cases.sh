@@ -564,6 +564,69 @@ list_reuse)
   check "migrations with -migrate_margin 0.25 / every step" $(awk -v a=$ma -v b=$mb 'BEGIN{print b/a}') "<" 0.5
   $CMP diff $W/a/snap_00001.h5 $W/b/snap_00001.h5 x,v,rho,h,u,B,psi 1e-12 || fail=1
   ;;
+reliability)
+  # Issue 10 items 5, 7, 8, 9: restart, signals, wall time, state guard, error paths that leak nothing.
+  expect() { # expect TEXT command...   (non-zero exit, one line naming the culprit)
+    local text=$1; shift
+    if timeout 60 "$@" > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
+    if grep -q -- "$text" $W/o; then echo "ok   '$*' -> $(grep -m1 -- "$text" $W/o)"; else echo "FAIL no '$text' in output of: $*"; cat $W/o; fail=1; fi
+  }
+  same_run() { # same_run REF DIR: the same snapshot names, bit-equal snapshots and diagnostics.csv
+    local a=$1 b=$2
+    if [ "$(cd $a && ls snap_*.h5)" = "$(cd $b && ls snap_*.h5)" ]; then echo "ok   $b: snapshots $(cd $b && ls snap_*.h5 | tr '\n' ' ')"; else echo "FAIL $b: snapshots $(ls $b)"; fail=1; fi
+    if cmp -s $a/diagnostics.csv $b/diagnostics.csv; then echo "ok   $b: diagnostics.csv equal ($(wc -l < $b/diagnostics.csv) lines)"; else echo "FAIL $b: diagnostics.csv differs"; diff $a/diagnostics.csv $b/diagnostics.csv | head -5; fail=1; fi
+    for f in $a/snap_*.h5; do $CMP diff $f $b/${f##*/} x,v,rho,h,u,B,psi,restart/state,restart/aux,restart/rate 0 > $W/cmp 2>&1 || { echo "FAIL ${f##*/}"; cat $W/cmp; fail=1; }; done
+  }
+  O=$(dirname $0)/../../options
+  OT="$MPI -n 2 $BIN -options_file $O/orszag_tang.opts -nx 32 -t_final 0.3 -output_dt 0.1 -quiet"
+  run $OT -output_dir $W/ref  # 93 steps, snap_00000..00003 (about 4 s on 2 cores)
+  # Item 5: a run killed after t = 0.2 (its rows after t = 0.2 and no snap_00003 left) and
+  # restarted with -restart DIR (newest complete snapshot: snap_00002) leaves the uninterrupted run.
+  mkdir -p $W/kill && cp $W/ref/* $W/kill/ && rm $W/kill/snap_00003.* && head -c 2000 /dev/urandom > $W/kill/snap_00009.h5
+  run $OT -output_dir $W/kill -restart $W/kill
+  grep -q "t = 0.2" $W/log && echo "ok   -restart DIR took snap_00002 (t = 0.2)" || { echo "FAIL -restart DIR"; cat $W/log; fail=1; }
+  rm $W/kill/snap_00009.h5; same_run $W/ref $W/kill
+  # Item 7: SIGTERM through mpiexec once snap_00001 exists: non-zero exit, the signal named, a
+  # restart snapshot; the restart from it repeats the uninterrupted run bit for bit.
+  $OT -output_dir $W/sig > $W/sig.log 2>&1 & pid=$!
+  for i in $(seq 200); do [ -f $W/sig/snap_00001.xmf ] && break; sleep 0.05; done
+  kill -TERM $pid; wait $pid; rc=$?
+  check "exit status after SIGTERM" $rc "!=" 0
+  grep -q "stopped by SIGTERM after step" $W/sig.log && echo "ok   $(grep -m1 'stopped by' $W/sig.log)" || { echo "FAIL no SIGTERM message"; cat $W/sig.log; fail=1; }
+  run $OT -output_dir $W/sig -restart $W/sig
+  same_run $W/ref $W/sig
+  # -max_walltime: the same from inside (stops after the step that passes 1 s).
+  expect "stopped by -max_walltime" $OT -output_dir $W/wall -max_walltime 1
+  run $OT -output_dir $W/wall -restart $W/wall
+  same_run $W/ref $W/wall
+  # SIGINT on one rank: exit status 128 + 2.
+  $BIN -options_file $O/orszag_tang.opts -nx 32 -t_final 0.3 -quiet -output_dir $W/int > $W/int.log 2>&1 & pid=$!
+  for i in $(seq 200); do [ -f $W/int/snap_00000.xmf ] && break; sleep 0.05; done
+  sleep 0.3; kill -INT $pid; wait $pid; rc=$?
+  check "exit status after SIGINT" $rc "==" 130
+  grep -q "stopped by SIGINT" $W/int.log && echo "ok   $(grep -m1 'stopped by' $W/int.log)" || { echo "FAIL no SIGINT message"; cat $W/int.log; fail=1; }
+  # Item 8: a NaN in du/dt of one particle (external rates, t >= 0.05) on 2 ranks: the message
+  # names the particle, the quantity, the step and the time; the crash file is not a snap_ name; the
+  # earlier snapshots stay and restart; a restart from the crash file names the file and the row.
+  expect "state guard: particle id [0-9]*: [a-z]*\(\[[0-9]\]\)\? = nan (not finite) after step [0-9]* at t = 0.05" \
+    $MPI -n 2 $B/tests/state_guard -options_file $O/sod.opts -output_dt 0.02 -nan_time 0.05 -quiet -output_dir $W/nan
+  crash=$(ls $W/nan/crash_*.h5 2>/dev/null | head -1)
+  [ -n "$crash" ] && echo "ok   crash file ${crash##*/}" || { echo "FAIL no crash file"; ls $W/nan; fail=1; }
+  check "snapshots kept before the NaN" $(ls $W/nan/snap_*.h5 | wc -l) "==" 3
+  run $MPI -n 2 $BIN -options_file $O/sod.opts -restart $W/nan -max_steps 1 -quiet -output_dir $W/nan
+  expect "restart $crash: row [0-9]*, particle id [0-9]*: .* (not finite)" $BIN -options_file $O/sod.opts -restart $crash -output_dir $W/x
+  # Item 9: errors inside a step release everything of the project's (-malloc_dump lists nothing):
+  # a resistive solve that fails on purpose, and the state guard's stop.
+  expect "resistive solve diverged" $BIN -options_file $O/resistive_diffusion.opts -mhd_eta_implicit -resist_ksp_max_it 1 -resist_ksp_rtol 1e-14 \
+    -malloc_debug -malloc_dump -quiet -output_dir $W/leak
+  check "bytes left after the failed resistive solve" $(awk '/^\[ *0\] [0-9]+ bytes/{s+=$2} END{print s+0}' $W/o) "==" 0
+  expect "state guard" $B/tests/state_guard -options_file $O/sod.opts -nan_time 0.01 -malloc_debug -malloc_dump -quiet -output_dir $W/leak2
+  check "bytes left after the state guard's stop" $(awk '/^\[ *0\] [0-9]+ bytes/{s+=$2} END{print s+0}' $W/o) "==" 0
+  # Bad input of these items.
+  expect "max_walltime" $BIN -setup sod -max_walltime -1 -output_dir $W/x
+  mkdir -p $W/empty
+  expect "restart $W/empty: the directory holds no complete snapshot" $BIN -setup sod -restart $W/empty -output_dir $W/x
+  ;;
 *) echo "unknown test $T"; exit 2;;
 esac
 [ $fail = 0 ] && echo "PASS $T" || echo "FAILED $T"
