@@ -49,7 +49,7 @@ spmhd_mpi_test(NAME resist.operator.3d.np2 NP 2 COMMAND $<TARGET_FILE:resist_ope
 # Case tests (tests/cases/cases.sh): each asserts numbers against tolerances.
 foreach(t lattice_density ranks sod sod_switches conservation restart bad_input help mhd_derivs mhd_energy mhd_ranks mhd_options orszag_tang alfven divb_advection brio_wu mhd_smooth_mu0
        resist_decay resist_implicit resist_energy resist_ts_arkode resist_ranks resist_bad_ksp resist_options
-       potentials_loop potentials_uniform potentials_switch potentials_options potentials_ranks roberts_dynamo diag_reuse list_reuse reliability)
+       potentials_loop potentials_uniform potentials_switch potentials_options potentials_ranks roberts_dynamo diag_reuse list_reuse reliability kernels_cases)
   add_test(NAME case.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cases/cases.sh ${t} ${CMAKE_BINARY_DIR})
   set_tests_properties(case.${t} PROPERTIES TIMEOUT 1200)
 endforeach()

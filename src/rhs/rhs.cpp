@@ -114,6 +114,25 @@ PetscErrorCode Rhs::BuildNeighbours() {
   PetscFunctionReturn(0);
 }
 
+// The h iteration diverges when the kernel support at the largest h reaches past the DMDA box (no
+// density there is resolved), or when the passes (or halo rebuilds) keep outgrowing their reach.
+PetscErrorCode Rhs::HDiverges(int pass, PetscInt64 outgrown) {
+  PetscFunctionBegin;
+  PetscReal hmax = 0;  // a non-finite h counts as beyond the box
+  for (PetscInt p = 0; p < lp_.nown; ++p) hmax = std::max(hmax, std::isfinite(lp_.Q(p, qH)) ? lp_.Q(p, qH) : PETSC_MAX_REAL);
+  PetscReal glob[1];
+  PetscCallMPI(MPI_Allreduce(&hmax, glob, 1, MPIU_REAL, MPI_MAX, comm_));
+  PetscReal box = 0;
+  for (int d = 0; d < par_.dim; ++d) box = std::max(box, m_.grid_hi[d] - m_.grid_lo[d]);
+  const PetscReal R = kernels::Radius(par_.kernel);
+  PetscCheck(R * glob[0] <= box, comm_, PETSC_ERR_CONV_FAILED,
+             "h iteration diverges at t = %g: h = %g, kernel support %g beyond the box (%g); %" PetscInt64_FMT " particles still outgrow their neighbour lists",
+             (double)t_rhs_, (double)glob[0], (double)(R * glob[0]), (double)box, outgrown);
+  PetscCheck(pass < 100, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle at t = %g after %d neighbour searches: %" PetscInt64_FMT " particles outgrow them",
+             (double)t_rhs_, pass, outgrown);
+  PetscFunctionReturn(0);
+}
+
 // Fills lp_ (owned + ghosts), runs the density pass and, unless for_output, the force pass.
 PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates) {
   PetscFunctionBegin;
@@ -133,7 +152,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   DensityResult dres;
   bool reused = false;
   for (int attempt = 0;; ++attempt) {
-    PetscCheck(attempt < 8, comm_, PETSC_ERR_CONV_FAILED, "smoothing lengths keep outgrowing the halo (attempt %d)", attempt);
+    if (attempt > 0) PetscCall(HDiverges(attempt, 1));
     lp_.nown = nown;
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
@@ -170,7 +189,9 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
     // Neighbour list and density; rebuild the list while some h outgrows it.
     PetscInt64 outgrown = 0;
-    for (int pass = 0; pass < 6; ++pass) {
+    // A particle whose h outgrows its list is searched again at its larger reach, as often as it
+    // takes (HDiverges stops a run whose h grows past the box).
+    for (int pass = 0;; ++pass) {
       PetscCall(PetscLogStagePush(ev.stage_neighbours));
       PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
       // A list serves the later passes (stages, steps, output) while the particles stay in its reach.
@@ -186,10 +207,9 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscInt64 loc = dres.n_outgrown;
       PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
       if (!outgrown) break;
+      PetscCall(HDiverges(pass, outgrown));
       PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));  // ghosts learn the grown h guesses
     }
-    PetscCheck(!outgrown, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle: %" PetscInt64_FMT " particles outgrow their neighbour lists",
-               outgrown);
     hmax = 0;
     for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
     PetscCall(HaloValid(hmax, &valid, nullptr));

@@ -80,6 +80,7 @@ class Rhs {
  private:
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite);
+  PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
   PetscErrorCode BuildNeighbours();
   PetscErrorCode MagneticFieldLocal();

@@ -1,5 +1,6 @@
 #include "sph/density.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace spmhd {
@@ -87,13 +88,20 @@ PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const Nei
     bool ok = false, outgrown = false;
     PetscInt it = 0;
     DensitySums<K> s{};
+    // rho_h(h) - rho(h) > 0 below the root and < 0 above it: the Newton iterates bracket it.
+    PetscReal lo = 0, hi = PETSC_MAX_REAL;
     for (it = 1; it <= 30; ++it) {
       s = Sums<K, true, TP13>(lp, nl, i, h, dim, sigma, iB);
       const PetscReal rh = rho_h(h);
       const PetscReal fun = rh - s.rho;
       const PetscReal dfun = -dim * rh / h - s.dwdh;
+      if (fun > 0) lo = std::max(lo, h);
+      else hi = std::min(hi, h);
       PetscReal hnew = h - fun / dfun;
       if (!(hnew > 0.5 * h && hnew < 2.0 * h)) break;  // Newton is leaving its basin: bisect
+      // A kernel with a jump at its cut-off (the truncated Gaussian) can put the root on a jump of
+      // rho(h), where Newton bounces across it: after a few iterations, bisect in the bracket.
+      if (it >= 8 && lo > 0 && hi < PETSC_MAX_REAL) break;
       if (hnew > hreach) {
         outgrown = true;
         h = hnew;
@@ -110,12 +118,15 @@ PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const Nei
     if (!ok && !outgrown) {
       // Bisection on rho_h(h) - rho(h), which is positive for small h and negative for large h.
       ++r.n_bisect;
-      PetscReal a = lp.Q(i, qH), b = a;
-      while (rho_h(a) - Sums<K, false, false>(lp, nl, i, a, dim, sigma, iB).rho < 0 && a > 1e-6 * b) a *= 0.8;
-      while (rho_h(b) - Sums<K, false, false>(lp, nl, i, b, dim, sigma, iB).rho > 0 && b < hreach) b *= 1.25;
-      if (b >= hreach) {
+      auto F = [&](PetscReal hh) { return rho_h(hh) - Sums<K, false, false>(lp, nl, i, hh, dim, sigma, iB).rho; };
+      PetscReal a = lo > 0 ? lo : std::min(lp.Q(i, qH), hreach), b = hi < PETSC_MAX_REAL ? std::min(hi, hreach) : a;
+      while (F(a) < 0 && a > 1e-6 * b) a *= 0.8;
+      // Widen up to the list's reach, not past it: a root inside the reach needs no new search.
+      PetscReal Fb;
+      while ((Fb = F(b)) > 0 && b < hreach) b = std::min(1.25 * b, hreach);
+      if (Fb > 0) {  // the root lies beyond the list's reach: search again there
         outgrown = true;
-        h = b;
+        h = 1.25 * hreach;
       } else {
         for (int k = 0; k < 200 && (b - a) > par.htol * a; ++k) {
           const PetscReal c = 0.5 * (a + b);

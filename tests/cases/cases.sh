@@ -564,6 +564,32 @@ list_reuse)
   check "migrations with -migrate_margin 0.25 / every step" $(awk -v a=$ma -v b=$mb 'BEGIN{print b/a}') "<" 0.5
   $CMP diff $W/a/snap_00001.h5 $W/b/snap_00001.h5 x,v,rho,h,u,B,psi 1e-12 || fail=1
   ;;
+kernels_cases)
+  # Issue 10 item 1: every kernel runs the six cases (an h that outgrows its neighbour list is
+  # searched again, never the end of a run): 50 steps each at a reduced resolution, and the full
+  # Sod tube (nx 200, t = 0.2) under L1 thresholds about 15% above the errors measured:
+  #   kernel       rho       v         P
+  #   m4           9.42e-3   2.82e-2   9.38e-3
+  #   m5           9.48e-3   2.88e-2   9.41e-3
+  #   m6           9.44e-3   2.87e-2   9.37e-3
+  #   wendland_c2  1.20e-2   2.88e-2   1.15e-2
+  #   wendland_c4  9.60e-3   2.87e-2   9.56e-3
+  #   wendland_c6  9.03e-3   2.77e-2   8.95e-3
+  #   gaussian     9.39e-3   2.87e-2   9.33e-3
+  O=$(dirname $0)/../../options
+  for k in m4 m5 m6 wendland_c2 wendland_c4 wendland_c6 gaussian; do
+    run $BIN -options_file $O/sod.opts -nx 200 -sph_kernel $k -output_dir $W/s_$k -quiet
+    read -r _ _ _ _ _ r v p u < <($SODERR $W/s_$k/snap_00001.h5)
+    lr=1.1e-2; lp=1.1e-2; [ $k = wendland_c2 ] && { lr=1.4e-2; lp=1.35e-2; }
+    check "Sod L1 rho [$k]" $r "<" $lr; check "Sod L1 v [$k]" $v "<" 3.3e-2; check "Sod L1 P [$k]" $p "<" $lp
+    for c in "sod_3d -nx 12" "kelvin_helmholtz -nx 32" "orszag_tang -nx 32" "alfven_wave -nx 16" "brio_wu -nx 200"; do
+      set -- $c
+      run $BIN -options_file $O/$1.opts $2 $3 -sph_kernel $k -max_steps 50 -output_dir $W/c -quiet
+      # 50 steps, or t_final in fewer (the coarse runs take larger steps)
+      check "steps of $1 [$k] (50, or t_final reached)" $(awk '/ to [0-9.e+-]*$/{tf=$NF} /^spmhd: done,/{print ($3 == 50 || $NF + 0 >= tf - 1e-12) ? $3 : -$3}' $W/log) ">" 0
+    done
+  done
+  ;;
 reliability)
   # Issue 10 items 5, 7, 8, 9: restart, signals, wall time, state guard, error paths that leak nothing.
   expect() { # expect TEXT command...   (non-zero exit, one line naming the culprit)
