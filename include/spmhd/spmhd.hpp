@@ -109,4 +109,7 @@ PetscErrorCode SpmhdGetStepInfo(Spmhd s, PetscInt *steps, PetscInt64 *rhs_evals,
 // Snapshot of the current state to path (the layout of the snap_NNNNN.h5 files, with its .xmf
 // beside it; a restart file). Collective. After SpmhdSetUp.
 PetscErrorCode SpmhdWriteSnapshot(Spmhd s, const char path[]);
+// The signal (SIGTERM, SIGINT) that made the last SpmhdRun end early with a restart snapshot
+// (its error is PETSC_ERR_SIG); 0 when none did (-max_walltime also ends with PETSC_ERR_SIG).
+PetscErrorCode SpmhdGetStopSignal(Spmhd s, int *signum);
 PetscErrorCode SpmhdDestroy(Spmhd *s);

@@ -119,6 +119,10 @@ PetscErrorCode SpmhdWriteSnapshot(Spmhd s, const char path[]) {
   PetscCall(s->sim.WriteSnapshot(path));
   PetscFunctionReturn(0);
 }
+PetscErrorCode SpmhdGetStopSignal(Spmhd s, int *signum) {
+  *signum = s->sim.StopSignal();
+  return 0;
+}
 PetscErrorCode SpmhdDestroy(Spmhd *s) {
   delete *s;
   *s = nullptr;

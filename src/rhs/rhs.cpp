@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/events.hpp"
+#include "core/guards.hpp"
 #include "kinematic/kinematic.hpp"
 #include "mhd/mhd.hpp"
 #include "mhd/potentials.hpp"
+#include "particles/check.hpp"
 #include "sph/density.hpp"
 #include "sph/eos.hpp"
 #include "sph/force.hpp"
@@ -78,7 +81,7 @@ PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
 
 // The halo still covers every interaction when the halo width exceeds the largest support
 // plus twice the largest displacement since it was built (plus the excursion it was built for).
-PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid) {
+PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite) {
   PetscFunctionBegin;
   PetscReal disp = 0;
   for (PetscInt p = 0; p < lp_.nown; ++p) {
@@ -89,8 +92,10 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid) {
     }
     disp = std::max(disp, d2);
   }
-  PetscReal loc[2] = {std::sqrt(disp), hmax_local}, glob[2];
-  PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPIU_REAL, MPI_MAX, comm_));
+  // The third entry: some owned state holds a non-finite value (*nonfinite on entry, this rank).
+  PetscReal loc[3] = {std::sqrt(disp), hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
+  if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
   const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
   *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
@@ -106,6 +111,25 @@ PetscErrorCode Rhs::BuildNeighbours() {
                       grid_lo_.data(), dacell));
   nl_valid_ = PETSC_TRUE;
   ++nlist_builds_;
+  PetscFunctionReturn(0);
+}
+
+// The h iteration diverges when the kernel support at the largest h reaches past the DMDA box (no
+// density there is resolved), or when the passes (or halo rebuilds) keep outgrowing their reach.
+PetscErrorCode Rhs::HDiverges(int pass, PetscInt64 outgrown) {
+  PetscFunctionBegin;
+  PetscReal hmax = 0;  // a non-finite h counts as beyond the box
+  for (PetscInt p = 0; p < lp_.nown; ++p) hmax = std::max(hmax, std::isfinite(lp_.Q(p, qH)) ? lp_.Q(p, qH) : PETSC_MAX_REAL);
+  PetscReal glob[1];
+  PetscCallMPI(MPI_Allreduce(&hmax, glob, 1, MPIU_REAL, MPI_MAX, comm_));
+  PetscReal box = 0;
+  for (int d = 0; d < par_.dim; ++d) box = std::max(box, m_.grid_hi[d] - m_.grid_lo[d]);
+  const PetscReal R = kernels::Radius(par_.kernel);
+  PetscCheck(R * glob[0] <= box, comm_, PETSC_ERR_CONV_FAILED,
+             "h iteration diverges at t = %g: h = %g, kernel support %g beyond the box (%g); %" PetscInt64_FMT " particles still outgrow their neighbour lists",
+             (double)t_rhs_, (double)glob[0], (double)(R * glob[0]), (double)box, outgrown);
+  PetscCheck(pass < 100, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle at t = %g after %d neighbour searches: %" PetscInt64_FMT " particles outgrow them",
+             (double)t_rhs_, pass, outgrown);
   PetscFunctionReturn(0);
 }
 
@@ -128,7 +152,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   DensityResult dres;
   bool reused = false;
   for (int attempt = 0;; ++attempt) {
-    PetscCheck(attempt < 8, comm_, PETSC_ERR_CONV_FAILED, "smoothing lengths keep outgrowing the halo (attempt %d)", attempt);
+    if (attempt > 0) PetscCall(HDiverges(attempt, 1));
     lp_.nown = nown;
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
@@ -143,8 +167,18 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       lp_.Q(p, qFlag) = flag[p];
       hmax = std::max(hmax, lp_.Q(p, qH));
     }
-    PetscBool valid;
-    PetscCall(HaloValid(hmax, &valid));
+    PetscBool valid, nonfinite = PETSC_FALSE;
+    if (attempt == 0) {
+      for (PetscInt k = 0; k < nown * nvar && !nonfinite; ++k) nonfinite = std::isfinite(u[k]) ? PETSC_FALSE : PETSC_TRUE;
+    }
+    PetscCall(HaloValid(hmax, &valid, attempt == 0 ? &nonfinite : nullptr));
+    if (nonfinite) {
+      // No neighbour search or density pass can take a non-finite state: the rates carry the
+      // non-finite values on (the state guard stops the run after the step, naming the particle),
+      // and a pass without rates (output, implicit solves) stops here.
+      PetscCall(NonFiniteState(u, for_output, rates));
+      PetscFunctionReturn(0);
+    }
     if (!valid) {
       PetscCall(BuildHaloFrom(u, aux));
       continue;
@@ -155,7 +189,9 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
     // Neighbour list and density; rebuild the list while some h outgrows it.
     PetscInt64 outgrown = 0;
-    for (int pass = 0; pass < 6; ++pass) {
+    // A particle whose h outgrows its list is searched again at its larger reach, as often as it
+    // takes (HDiverges stops a run whose h grows past the box).
+    for (int pass = 0;; ++pass) {
       PetscCall(PetscLogStagePush(ev.stage_neighbours));
       PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
       // A list serves the later passes (stages, steps, output) while the particles stay in its reach.
@@ -171,13 +207,12 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscInt64 loc = dres.n_outgrown;
       PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
       if (!outgrown) break;
+      PetscCall(HDiverges(pass, outgrown));
       PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));  // ghosts learn the grown h guesses
     }
-    PetscCheck(!outgrown, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle: %" PetscInt64_FMT " particles outgrow their neighbour lists",
-               outgrown);
     hmax = 0;
     for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
-    PetscCall(HaloValid(hmax, &valid));
+    PetscCall(HaloValid(hmax, &valid, nullptr));
     if (valid) break;
     for (PetscInt p = 0; p < nown; ++p) aux[p * kNaux + aH] = lp_.Q(p, qH);
     PetscCall(BuildHaloFrom(u, aux));
@@ -256,6 +291,37 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   PetscFunctionReturn(0);
 }
 
+// A state with a non-finite value reached an evaluation: the rates of each such particle are NaN
+// and the others' zero (the step ends and the state guard names the particle); without rates, an
+// error naming the particle.
+PetscErrorCode Rhs::NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates) {
+  PetscFunctionBegin;
+  const PetscInt nvar = lay_.nvar;
+  PetscInt nown;
+  PetscCall(store_.LocalSize(&nown));
+  nl_valid_ = PETSC_FALSE;
+  lp_.nown = lp_.nloc = 0;  // no pass holds: nothing may read the last one's quantities
+  if (!for_output) {
+    for (PetscInt p = 0; p < nown; ++p) {
+      bool bad = false;
+      for (PetscInt k = 0; k < nvar; ++k) bad = bad || !std::isfinite(u[p * nvar + k]);
+      std::fill(rates + p * nvar, rates + (p + 1) * nvar, bad ? std::numeric_limits<PetscReal>::quiet_NaN() : 0.0);
+    }
+    PetscFunctionReturn(0);
+  }
+  SwarmField<PetscReal> aux, mass;
+  SwarmField<PetscInt64> gid;
+  PetscCall(aux.Get(store_.swarm, fields::kAux));
+  PetscCall(mass.Get(store_.swarm, fields::kMass));
+  PetscCall(gid.Get(store_.swarm, fields::kGid));
+  BadParticle bad;
+  FindBadParticle(lay_, nown, u, aux.data(), mass.data(), nullptr, 1, gid.data(), 0, &bad);
+  PetscInt64 gmin = bad.gid;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &gmin, 1, MPIU_INT64, MPI_MIN, comm_));
+  PetscCall(ShareBadParticle(comm_, gmin, &bad));
+  SETERRQ(comm_, PETSC_ERR_FP, "state guard: %s reached a density pass at t = %g", bad.Describe().c_str(), (double)t_rhs_);
+}
+
 // After the density pass and the EOS: B on owned particles from -mhd_formulation (optionally
 // kernel-averaged, -mhd_vp_smooth), the fast speeds, the ghosts' density results, the cleaning
 // speed, and B and psi on the ghosts (direct B: from their state; potentials: by the halo).
@@ -289,13 +355,13 @@ PetscErrorCode Rhs::Compute(PetscReal t, Vec U, Vec F) {
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(ev.rhs, 0, 0, 0, 0));
   t_rhs_ = t;
-  const PetscScalar *u;
-  PetscScalar *f;
-  PetscCall(VecGetArrayRead(U, &u));
-  PetscCall(VecGetArray(F, &f));
-  PetscCall(PrepareLocal(u, PETSC_FALSE, f));
-  PetscCall(VecRestoreArray(F, &f));
-  PetscCall(VecRestoreArrayRead(U, &u));
+  VecArrayRead u;
+  VecArray f;
+  PetscCall(u.Get(U));
+  PetscCall(f.Get(F));
+  PetscCall(PrepareLocal(u.data(), PETSC_FALSE, f.data()));
+  PetscCall(f.Restore());
+  PetscCall(u.Restore());
   ++nrhs_;
   PetscCall(PetscLogEventEnd(ev.rhs, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -310,10 +376,10 @@ PetscErrorCode Rhs::PrepareAt(Vec U) {
   PetscCall(PetscObjectGetId((PetscObject)U, &id));
   PetscCall(PetscObjectStateGet((PetscObject)U, &st));
   if (id == prep_id_ && st == prep_state_) PetscFunctionReturn(0);
-  const PetscScalar *u;
-  PetscCall(VecGetArrayRead(U, &u));
-  PetscCall(PrepareLocal(u, PETSC_TRUE, nullptr));
-  PetscCall(VecRestoreArrayRead(U, &u));
+  VecArrayRead u;
+  PetscCall(u.Get(U));
+  PetscCall(PrepareLocal(u.data(), PETSC_TRUE, nullptr));
+  PetscCall(u.Restore());
   prep_id_ = id;
   prep_state_ = st;
   PetscFunctionReturn(0);
@@ -329,13 +395,13 @@ PetscErrorCode Rhs::ComputeFresh(PetscReal t, Vec U, Vec F) {
              "state and rate Vecs need %" PetscInt_FMT " local entries (%" PetscInt_FMT " particles x %" PetscInt_FMT "), got %" PetscInt_FMT " and %" PetscInt_FMT,
              n * lay_.nvar, n, lay_.nvar, nu, nf);
   {
-    const PetscScalar *u;
+    VecArrayRead u;
     SwarmField<PetscReal> aux;
-    PetscCall(VecGetArrayRead(U, &u));
+    PetscCall(u.Get(U));
     PetscCall(aux.Get(store_.swarm, fields::kAux));
-    PetscCall(BuildHaloFrom(u, aux.data()));
+    PetscCall(BuildHaloFrom(u.data(), aux.data()));
     PetscCall(aux.Restore());
-    PetscCall(VecRestoreArrayRead(U, &u));
+    PetscCall(u.Restore());
   }
   PetscCall(Compute(t, U, F));
   PetscFunctionReturn(0);
@@ -351,30 +417,30 @@ bool Rhs::SawPositions(const PetscReal *u, PetscInt n) const {
 
 PetscErrorCode Rhs::Density(Vec U) {
   PetscFunctionBegin;
-  const PetscScalar *u;
-  PetscCall(VecGetArrayRead(U, &u));
-  PetscCall(PrepareLocal(u, PETSC_TRUE, nullptr));
-  PetscCall(VecRestoreArrayRead(U, &u));
+  VecArrayRead u;
+  PetscCall(u.Get(U));
+  PetscCall(PrepareLocal(u.data(), PETSC_TRUE, nullptr));
+  PetscCall(u.Restore());
   PetscFunctionReturn(0);
 }
 
 // -mhd_smooth_every: B_i <- sum_j B_j (m_j/rho_j) W_ij / sum_j (m_j/rho_j) W_ij (talk notes, "smoothing of the field").
 PetscErrorCode Rhs::SmoothMagneticField() {
   PetscFunctionBegin;
-  Vec U;
-  PetscCall(m_.CreateStateVec(&U));
+  SwarmFieldVec U;
+  PetscCall(U.Create(store_.swarm, fields::kState));
   PetscCall(Density(U));
   std::vector<PetscReal> Bs(3 * lp_.nown);
   PetscCall(MhdSmoothB(par_, nl_, lp_, Bs.data()));
-  PetscScalar *u;
-  PetscCall(VecGetArray(U, &u));
+  VecArray u;
+  PetscCall(u.Get(U));
   for (PetscInt p = 0; p < lp_.nown; ++p) {
     if (lp_.Q(p, qFlag) != 0) continue;
     const PetscReal f = par_.mhd.induction == Induction::BOverRho ? 1.0 / lp_.Q(p, qRho) : 1.0;
     for (int d = 0; d < 3; ++d) u[p * lay_.nvar + lay_.iB + d] = f * Bs[3 * p + d];
   }
-  PetscCall(VecRestoreArray(U, &u));
-  PetscCall(m_.DestroyStateVec(&U));
+  PetscCall(u.Restore());
+  PetscCall(U.Destroy());
   PetscFunctionReturn(0);
 }
 

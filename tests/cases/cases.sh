@@ -232,13 +232,14 @@ conservation)
   done
   ;;
 restart)
-  # 20 steps equal 10 steps + restart + 10 steps to the last bit (rk4 and leapfrog, 2 ranks).
+  # 20 steps equal 10 steps + restart + 10 steps to the last bit (rk4 and leapfrog, 2 ranks). A stop
+  # snapshot takes the name of the next regular one, which the continued run overwrites.
   for ts in "-ts_type rk" "-ts_type leapfrog" "-ts_type rk -av_switch cd10"; do
     base="-setup kelvin_helmholtz -nx 32 $ts -t_final 10 -quiet"
     run $MPI -n 2 $BIN $base -max_steps 20 -output_dir $W/a
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b -restart $W/b/snap_00001.h5
-    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00002.h5 x,v,rho,h,u,restart/state,restart/aux,restart/rate 0 | sed "s/^/[$ts] /" || fail=1
+    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00001.h5 x,v,rho,h,u,restart/state,restart/aux,restart/rate 0 | sed "s/^/[$ts] /" || fail=1
   done
   ;;
 bad_input)
@@ -617,7 +618,7 @@ potentials_ranks)
     run $MPI -n 2 $BIN $base -max_steps 20 -output_dir $W/a
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b
     run $MPI -n 2 $BIN $base -max_steps 10 -output_dir $W/b -restart $W/b/snap_00001.h5
-    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00002.h5 x,v,B,restart/state 0 | sed "s/^/[$f restart] /" || fail=1
+    $CMP diff $W/a/snap_00001.h5 $W/b/snap_00001.h5 x,v,B,restart/state 0 | sed "s/^/[$f restart] /" || fail=1
   done
   ;;
 roberts_dynamo)
@@ -785,6 +786,95 @@ list_reuse)
   mb=$(awk '/^neighbour lists/{print $8}' $W/log)
   check "migrations with -migrate_margin 0.25 / every step" $(awk -v a=$ma -v b=$mb 'BEGIN{print b/a}') "<" 0.5
   $CMP diff $W/a/snap_00001.h5 $W/b/snap_00001.h5 x,v,rho,h,u,B,psi 1e-12 || fail=1
+  ;;
+kernels_cases)
+  # Issue 10 item 1: every kernel runs the six cases (an h that outgrows its neighbour list is
+  # searched again, never the end of a run): 50 steps each at a reduced resolution, and the full
+  # Sod tube (nx 200, t = 0.2) under L1 thresholds about 15% above the errors measured:
+  #   kernel       rho       v         P
+  #   m4           9.42e-3   2.82e-2   9.38e-3
+  #   m5           9.48e-3   2.88e-2   9.41e-3
+  #   m6           9.44e-3   2.87e-2   9.37e-3
+  #   wendland_c2  1.20e-2   2.88e-2   1.15e-2
+  #   wendland_c4  9.60e-3   2.87e-2   9.56e-3
+  #   wendland_c6  9.03e-3   2.77e-2   8.95e-3
+  #   gaussian     9.39e-3   2.87e-2   9.33e-3
+  O=$(dirname $0)/../../options
+  for k in m4 m5 m6 wendland_c2 wendland_c4 wendland_c6 gaussian; do
+    run $BIN -options_file $O/sod.opts -nx 200 -sph_kernel $k -output_dir $W/s_$k -quiet
+    read -r _ _ _ _ _ r v p u < <($SODERR $W/s_$k/snap_00001.h5)
+    lr=1.1e-2; lp=1.1e-2; [ $k = wendland_c2 ] && { lr=1.4e-2; lp=1.35e-2; }
+    check "Sod L1 rho [$k]" $r "<" $lr; check "Sod L1 v [$k]" $v "<" 3.3e-2; check "Sod L1 P [$k]" $p "<" $lp
+    for c in "sod_3d -nx 12" "kelvin_helmholtz -nx 32" "orszag_tang -nx 32" "alfven_wave -nx 16" "brio_wu -nx 200"; do
+      set -- $c
+      run $BIN -options_file $O/$1.opts $2 $3 -sph_kernel $k -max_steps 50 -output_dir $W/c -quiet
+      # 50 steps, or t_final in fewer (the coarse runs take larger steps)
+      check "steps of $1 [$k] (50, or t_final reached)" $(awk '/ to [0-9.e+-]*$/{tf=$NF} /^spmhd: done,/{print ($3 == 50 || $NF + 0 >= tf - 1e-12) ? $3 : -$3}' $W/log) ">" 0
+    done
+  done
+  ;;
+reliability)
+  # Issue 10 items 5, 7, 8, 9: restart, signals, wall time, state guard, error paths that leak nothing.
+  expect() { # expect TEXT command...   (non-zero exit, one line naming the culprit)
+    local text=$1; shift
+    if timeout 60 "$@" > $W/o 2>&1; then echo "FAIL exit 0 for: $*"; fail=1; return; fi
+    if grep -q -- "$text" $W/o; then echo "ok   '$*' -> $(grep -m1 -- "$text" $W/o)"; else echo "FAIL no '$text' in output of: $*"; cat $W/o; fail=1; fi
+  }
+  same_run() { # same_run REF DIR: the same snapshot names, bit-equal snapshots and diagnostics.csv
+    local a=$1 b=$2
+    if [ "$(cd $a && ls snap_*.h5)" = "$(cd $b && ls snap_*.h5)" ]; then echo "ok   $b: snapshots $(cd $b && ls snap_*.h5 | tr '\n' ' ')"; else echo "FAIL $b: snapshots $(ls $b)"; fail=1; fi
+    if cmp -s $a/diagnostics.csv $b/diagnostics.csv; then echo "ok   $b: diagnostics.csv equal ($(wc -l < $b/diagnostics.csv) lines)"; else echo "FAIL $b: diagnostics.csv differs"; diff $a/diagnostics.csv $b/diagnostics.csv | head -5; fail=1; fi
+    for f in $a/snap_*.h5; do $CMP diff $f $b/${f##*/} x,v,rho,h,u,B,psi,restart/state,restart/aux,restart/rate 0 > $W/cmp 2>&1 || { echo "FAIL ${f##*/}"; cat $W/cmp; fail=1; }; done
+  }
+  O=$(dirname $0)/../../options
+  OT="$MPI -n 2 $BIN -options_file $O/orszag_tang.opts -nx 32 -t_final 0.3 -output_dt 0.1 -quiet"
+  run $OT -output_dir $W/ref  # 93 steps, snap_00000..00003 (about 4 s on 2 cores)
+  # Item 5: a run killed after t = 0.2 (its rows after t = 0.2 and no snap_00003 left) and
+  # restarted with -restart DIR (newest complete snapshot: snap_00002) leaves the uninterrupted run.
+  mkdir -p $W/kill && cp $W/ref/* $W/kill/ && rm $W/kill/snap_00003.* && head -c 2000 /dev/urandom > $W/kill/snap_00009.h5
+  run $OT -output_dir $W/kill -restart $W/kill
+  grep -q "t = 0.2" $W/log && echo "ok   -restart DIR took snap_00002 (t = 0.2)" || { echo "FAIL -restart DIR"; cat $W/log; fail=1; }
+  rm $W/kill/snap_00009.h5; same_run $W/ref $W/kill
+  # Item 7: SIGTERM through mpiexec once snap_00001 exists: non-zero exit, the signal named, a
+  # restart snapshot; the restart from it repeats the uninterrupted run bit for bit.
+  $OT -output_dir $W/sig > $W/sig.log 2>&1 & pid=$!
+  for i in $(seq 200); do [ -f $W/sig/snap_00001.xmf ] && break; sleep 0.05; done
+  kill -TERM $pid; wait $pid; rc=$?
+  check "exit status after SIGTERM" $rc "!=" 0
+  grep -q "stopped by SIGTERM after step" $W/sig.log && echo "ok   $(grep -m1 'stopped by' $W/sig.log)" || { echo "FAIL no SIGTERM message"; cat $W/sig.log; fail=1; }
+  run $OT -output_dir $W/sig -restart $W/sig
+  same_run $W/ref $W/sig
+  # -max_walltime: the same from inside (stops after the step that passes 1 s).
+  expect "stopped by -max_walltime" $OT -output_dir $W/wall -max_walltime 1
+  run $OT -output_dir $W/wall -restart $W/wall
+  same_run $W/ref $W/wall
+  # SIGINT on one rank: exit status 128 + 2.
+  $BIN -options_file $O/orszag_tang.opts -nx 32 -t_final 0.3 -quiet -output_dir $W/int > $W/int.log 2>&1 & pid=$!
+  for i in $(seq 200); do [ -f $W/int/snap_00000.xmf ] && break; sleep 0.05; done
+  sleep 0.3; kill -INT $pid; wait $pid; rc=$?
+  check "exit status after SIGINT" $rc "==" 130
+  grep -q "stopped by SIGINT" $W/int.log && echo "ok   $(grep -m1 'stopped by' $W/int.log)" || { echo "FAIL no SIGINT message"; cat $W/int.log; fail=1; }
+  # Item 8: a NaN in du/dt of one particle (external rates, t >= 0.05) on 2 ranks: the message
+  # names the particle, the quantity, the step and the time; the crash file is not a snap_ name; the
+  # earlier snapshots stay and restart; a restart from the crash file names the file and the row.
+  expect "state guard: particle id [0-9]*: [a-z]*\(\[[0-9]\]\)\? = nan (not finite) after step [0-9]* at t = 0.05" \
+    $MPI -n 2 $B/tests/state_guard -options_file $O/sod.opts -output_dt 0.02 -nan_time 0.05 -quiet -output_dir $W/nan
+  crash=$(ls $W/nan/crash_*.h5 2>/dev/null | head -1)
+  [ -n "$crash" ] && echo "ok   crash file ${crash##*/}" || { echo "FAIL no crash file"; ls $W/nan; fail=1; }
+  check "snapshots kept before the NaN" $(ls $W/nan/snap_*.h5 | wc -l) "==" 3
+  run $MPI -n 2 $BIN -options_file $O/sod.opts -restart $W/nan -max_steps 1 -quiet -output_dir $W/nan
+  expect "restart $crash: row [0-9]*, particle id [0-9]*: .* (not finite)" $BIN -options_file $O/sod.opts -restart $crash -output_dir $W/x
+  # Item 9: errors inside a step release everything of the project's (-malloc_dump lists nothing):
+  # a resistive solve that fails on purpose, and the state guard's stop.
+  expect "resistive solve diverged" $BIN -options_file $O/resistive_diffusion.opts -mhd_eta_implicit -resist_ksp_max_it 1 -resist_ksp_rtol 1e-14 \
+    -malloc_debug -malloc_dump -quiet -output_dir $W/leak
+  check "bytes left after the failed resistive solve" $(awk '/^\[ *0\] [0-9]+ bytes/{s+=$2} END{print s+0}' $W/o) "==" 0
+  expect "state guard" $B/tests/state_guard -options_file $O/sod.opts -nan_time 0.01 -malloc_debug -malloc_dump -quiet -output_dir $W/leak2
+  check "bytes left after the state guard's stop" $(awk '/^\[ *0\] [0-9]+ bytes/{s+=$2} END{print s+0}' $W/o) "==" 0
+  # Bad input of these items.
+  expect "max_walltime" $BIN -setup sod -max_walltime -1 -output_dir $W/x
+  mkdir -p $W/empty
+  expect "restart $W/empty: the directory holds no complete snapshot" $BIN -setup sod -restart $W/empty -output_dir $W/x
   ;;
 *) echo "unknown test $T"; exit 2;;
 esac
