@@ -14,7 +14,7 @@ W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
   -options_file "$here/options/orszag_tang.opts" -dim 3 -nx "$NX" -nz "$NZ" -output_dir "$W/o" -quiet -log_view "$@" > "$W/log" 2>&1 ||
   { tail -5 "$W/log"; exit 1; }
 read -r wall rss_kb < "$W/time"
-N=$(awk '/^spmhd: setup/ { print $5 }' "$W/log")
+N=$(awk '/^spmhd: setup/ { print $4 }' "$W/log")
 awk -F, 'NR == 2 { e0 = $7 + $13 } NR > 1 { e = ($7 + $13 - e0) / e0; if (e < 0) e = -e; if (e > m) m = e; d = $11; t = $2 }
          END { printf "t_end %.4g  energy error %.3e  divB_mean(t_end) %.4g\n", t, m, d }' "$W/o/diagnostics.csv"
 awk -v N="$N" -v np="$NP" -v wall="$wall" -v rss="$rss_kb" '

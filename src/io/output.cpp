@@ -250,6 +250,7 @@ PetscErrorCode Output::WriteStop() {
   PetscFunctionBegin;
   last_written_ = SnapName(output_index_);
   PetscCall(WriteSnapshot(last_written_));
+  PetscCall(io::WriteXdmfSeries(m_.comm, m_.ctl.output_dir));
   PetscFunctionReturn(0);
 }
 
@@ -385,6 +386,9 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
   PetscCall(ra.Restore());
   PetscCall(ua.Restore());
   PetscCall(U.Destroy());
+  // A snapshot is a synchronisation point: the next pass builds its neighbour list afresh, as a
+  // run restarted from this snapshot does (a list reused from here would sum in another order).
+  rhs_.DropList();
   PetscCall(PetscLogEventEnd(ev.output, 0, 0, 0, 0));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);

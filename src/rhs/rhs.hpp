@@ -61,6 +61,8 @@ class Rhs {
   bool HasEtaFunction() const { return eta_fn_ != nullptr; }
   // Which Ohmic terms the RHS carries (set by the resistive integration's choice).
   void SetResistScheme(const ResistScheme &rs) { rs_ = rs; }
+  // The next pass builds a fresh neighbour list.
+  void DropList() { nl_valid_ = PETSC_FALSE; }
 
   // What the last pass left: the local working set, its neighbour list and the halo.
   LocalParticles &Local() { return lp_; }

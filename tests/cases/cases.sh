@@ -468,11 +468,11 @@ mhd_options)
   done
   ;;
 orszag_tang)
-  # Orszag-Tang vortex to t = 0.5 at nx = 96 on 2 ranks with constrained cleaning, tp13 resistivity
-  # and -mhd_clean_heat (the energy the psi damping removes becomes heat): total momentum conserved
+  # Orszag-Tang vortex as shipped (options/orszag_tang.opts: leapfrog, constrained cleaning with
+  # -mhd_clean_heat, tp13 resistivity) to t = 0.5 at nx = 96 on 2 ranks: total momentum conserved
   # to 1e-10 relative (to sqrt(2 M E_kin)), E_total + E_clean error below 1e-3, and mean
   # h|div B|/|B| below 0.02 at every output.
-  run $MPI -n 2 $BIN -options_file $(dirname $0)/../../options/orszag_tang.opts -nx 96 -mhd_clean_heat -output_dir $W/ot -quiet
+  run $MPI -n 2 $BIN -options_file $(dirname $0)/../../options/orszag_tang.opts -nx 96 -output_dir $W/ot -quiet
   M=$(awk 'BEGIN{print 25/(36*3.141592653589793)}')
   check "momentum drift" $(awk -F, -v M=$M 'NR==2{px=$8;py=$9;e=$4} NR>2{d=sqrt(($8-px)^2+($9-py)^2)/sqrt(2*M*e); if(d>mx)mx=d} END{print mx+0}' $W/ot/diagnostics.csv) "<" 1e-10
   check "energy error" $(awk -F, 'NR==2{e=$7+$13} END{d=($7+$13-e)/e; print d<0?-d:d}' $W/ot/diagnostics.csv) "<" 1e-3
@@ -837,19 +837,21 @@ reliability)
   rm $W/kill/snap_00009.h5; same_run $W/ref $W/kill
   # Item 7: SIGTERM through mpiexec once snap_00001 exists: non-zero exit, the signal named, a
   # restart snapshot; the restart from it repeats the uninterrupted run bit for bit.
-  $OT -output_dir $W/sig > $W/sig.log 2>&1 & pid=$!
+  # (RK4 here: four RHS per step leave the signal time to arrive before the run ends)
+  run $OT -ts_type rk -output_dir $W/ref4
+  $OT -ts_type rk -output_dir $W/sig > $W/sig.log 2>&1 & pid=$!
   for i in $(seq 200); do [ -f $W/sig/snap_00001.xmf ] && break; sleep 0.05; done
   kill -TERM $pid; wait $pid; rc=$?
   check "exit status after SIGTERM" $rc "!=" 0
   grep -q "stopped by SIGTERM after step" $W/sig.log && echo "ok   $(grep -m1 'stopped by' $W/sig.log)" || { echo "FAIL no SIGTERM message"; cat $W/sig.log; fail=1; }
-  run $OT -output_dir $W/sig -restart $W/sig
-  same_run $W/ref $W/sig
+  run $OT -ts_type rk -output_dir $W/sig -restart $W/sig
+  same_run $W/ref4 $W/sig
   # -max_walltime: the same from inside (stops after the step that passes 1 s).
-  expect "stopped by -max_walltime" $OT -output_dir $W/wall -max_walltime 1
-  run $OT -output_dir $W/wall -restart $W/wall
-  same_run $W/ref $W/wall
+  expect "stopped by -max_walltime" $OT -ts_type rk -output_dir $W/wall -max_walltime 1
+  run $OT -ts_type rk -output_dir $W/wall -restart $W/wall
+  same_run $W/ref4 $W/wall
   # SIGINT on one rank: exit status 128 + 2.
-  $BIN -options_file $O/orszag_tang.opts -nx 32 -t_final 0.3 -quiet -output_dir $W/int > $W/int.log 2>&1 & pid=$!
+  $BIN -options_file $O/orszag_tang.opts -ts_type rk -nx 32 -t_final 0.3 -quiet -output_dir $W/int > $W/int.log 2>&1 & pid=$!
   for i in $(seq 200); do [ -f $W/int/snap_00000.xmf ] && break; sleep 0.05; done
   sleep 0.3; kill -INT $pid; wait $pid; rc=$?
   check "exit status after SIGINT" $rc "==" 130

@@ -27,18 +27,20 @@ orszag_tang)
   run $PY $S/examples/ics/orszag_tang_ic.py --nx 16 --nz 4 -o $W/ot3.h5
   for n in 1 2; do
     run on $n $BIN $OT -output_dir $W/ref$n
-    run on $n $BIN $OT -setup file -ic_file $W/ot.h5 -output_dir $W/f$n
+    # -options_allow_unused: the case file's -nx belongs to -setup orszag_tang, not to -setup file
+    run on $n $BIN $OT -setup file -ic_file $W/ot.h5 -output_dir $W/f$n -options_allow_unused
     same "-setup file, orszag_tang.opts np=$n" $W/ref$n/snap_00001.h5 $W/f$n/snap_00001.h5 $ALL,psi
     run on $n $API -api_ic $W/ot.h5 $OT -setup caller -output_dir $W/a$n
     same "SpmhdSetParticles, orszag_tang.opts np=$n" $W/ref$n/snap_00001.h5 $W/a$n/snap_00001.h5 $ALL,psi
   done
+  # (-options_allow_unused on the file runs: -nx is an option of -setup orszag_tang)
   C="-nx 32 -mhd_formulation vector_potential -max_steps 10 -t_final 0.5 -quiet"
   run $MPI -n 2 $BIN -setup orszag_tang $C -output_dir $W/refA
-  run $MPI -n 2 $BIN -setup file -ic_file $W/ot.h5 $C -output_dir $W/fA
+  run $MPI -n 2 $BIN -setup file -ic_file $W/ot.h5 $C -output_dir $W/fA -options_allow_unused
   same "-setup file, vector potential np=2" $W/refA/snap_00001.h5 $W/fA/snap_00001.h5 $ALL,A
   C="-nx 16 -nz 4 -max_steps 5 -t_final 0.5 -quiet"
   run $BIN -setup orszag_tang -dim 3 $C -output_dir $W/ref3
-  run $BIN -setup file -ic_file $W/ot3.h5 $C -output_dir $W/f3
+  run $BIN -setup file -ic_file $W/ot3.h5 $C -output_dir $W/f3 -options_allow_unused
   same "-setup file, 3D slab np=1" $W/ref3/snap_00001.h5 $W/f3/snap_00001.h5 $ALL
   ;;
 bad)
