@@ -22,13 +22,17 @@ inline PetscReal SubtractWeight(const MhdParams &mp, PetscReal P, PetscReal B2) 
 // MHD: Maxwell stress (and subtraction) from lp.B; INDUCTION: also the direct-B rates (induction,
 // div B, cleaning, artificial resistivity) of -mhd_formulation b. The potential formulations write
 // their own rates after this pass (mhd/potentials.cpp).
+// Each pair once (symmetric): the pass visits the pair (i, j) of two owned particles from the
+// smaller index and adds both sides, i's with m_j and j's with m_i (every pair term below is
+// antisymmetric or symmetric under i <-> j); a ghost j gets no share (its owner adds it). The
+// sums per particle go into Acc, and the rates are formed from them once every pair is done.
 template <class K, bool MHD, bool INDUCTION>
 PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
                           PetscReal *rates, ForceResult *res, PetscReal *divBout) {
   PetscFunctionBegin;
   const int dim = (int)par.dim;
   const PetscReal sigma = K::sigma(dim), R2 = K::radius * K::radius;
-  const PetscInt nvar = lay.nvar, iu = lay.iu;
+  const PetscInt nvar = lay.nvar, iu = lay.iu, nown = lp.nown;
   const bool adiabatic = par.eos == Eos::Adiabatic;
   const PetscReal beta = par.av_beta, alpha_u = par.ac_alpha;
   const MhdParams &mp = par.mhd;
@@ -48,26 +52,33 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     const PetscReal hinv = 1.0 / lp.Q(j, qH), Oinv = 1.0 / lp.Q(j, qOmega), rhoinv = 1.0 / lp.Q(j, qRho);
     pf[j] = {hinv, sigma * IntPow(hinv, dim + 1), Oinv * rhoinv, Oinv * rhoinv * rhoinv, Oinv};
   }
-  ForceResult r;
-  for (PetscInt i = 0; i < lp.nown; ++i) {
-    PetscReal *Fi = rates + i * nvar;
-    for (PetscInt k = 0; k < nvar; ++k) Fi[k] = 0;
-    if (lp.Q(i, qFlag) != 0) {  // boundary particle: moves with its fixed velocity, nothing else changes
-      for (int d = 0; d < dim; ++d) Fi[lay.ix + d] = lp.X(i)[3 + d];
-      continue;
-    }
+  // Pair sums of an owned particle: acceleration, du/dt, the largest signal speed; MHD: induction,
+  // div B (difference form), grad psi, the subtraction sum and the artificial resistivity.
+  struct Acc {
+    PetscReal a[3], du, vsig, dB[3], dBres[3], gpsi[3], divB, sdiv;
+  };
+  std::vector<Acc> acc(nown);
+  for (PetscInt i = 0; i < nown; ++i) {
+    acc[i] = Acc{};
+    acc[i].vsig = lp.Q(i, qVsig);
+  }
+  for (PetscInt i = 0; i < nown; ++i) {
+    const bool to_i = lp.Q(i, qFlag) == 0;  // boundary particles get no rates but act on others
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
-    const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP), vfi = lp.Q(i, qVsig);
+    const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP), vfi = lp.Q(i, qVsig), mi = lp.Q(i, qM);
     const PetscReal alphai = lp.Q(i, qAlpha), ui = adiabatic ? xi[iu] : 0;
     const PetscReal hinvi = pf[i].hinv, faci = pf[i].fac, rhoOi = pf[i].rhoO, rhoO2i = pf[i].rhoO2;
-    PetscReal a[3] = {0, 0, 0}, du = 0, vsigmax = vfi;
-    // MHD accumulators: induction, div B (difference form), grad psi, subtraction sum, resistivity.
-    PetscReal dB[3] = {0, 0, 0}, dBres[3] = {0, 0, 0}, divB = 0, gpsi[3] = {0, 0, 0}, sdiv = 0;
+    Acc s{};  // i's share of the pairs visited from i
+    s.vsig = vfi;
     const PetscReal *Bi = MHD ? lp.Bv(i) : nullptr;
     const PetscReal B2i = MHD ? Bi[0] * Bi[0] + Bi[1] * Bi[1] + Bi[2] * Bi[2] : 0;
     const PetscReal psii = MHD && cleaning ? lp.psi[i] : 0;
     for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
       const PetscInt j = nb[k];
+      const bool owned = j < nown;
+      if (owned && j < i) continue;  // visited from j
+      const bool to_j = owned && lp.Q(j, qFlag) == 0;
+      if (!to_i && !to_j) continue;
       const PetscReal *xj = lp.X(j), *vj = xj + 3;
       const PetscReal dx[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
       PetscReal r2 = 0;
@@ -84,21 +95,31 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       const PetscReal mj = lp.Q(j, qM), rhoj = lp.Q(j, qRho), Pj = lp.Q(j, qP), vfj = lp.Q(j, qVsig);
       const PetscReal rhoOj = fj.rhoO, rhoO2j = fj.rhoO2;
       const PetscReal dv[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
-      const PetscReal vdotr = dv[0] * rhat[0] + dv[1] * rhat[1] + dv[2] * rhat[2];
+      const PetscReal vdotr = dv[0] * rhat[0] + dv[1] * rhat[1] + dv[2] * rhat[2];  // the same seen from j
       PetscReal qi = 0, qj = 0;
       if (vdotr < 0) {
         qi = -0.5 * rhoi * alphai * (vfi + beta * -vdotr) * vdotr;
         qj = -0.5 * rhoj * lp.Q(j, qAlpha) * (vfj + beta * -vdotr) * vdotr;
       }
-      vsigmax = std::max(vsigmax, 0.5 * (vfi + vfj) + (vdotr < 0 ? beta * -vdotr : 0.0));
+      const PetscReal vsig = 0.5 * (vfi + vfj) + (vdotr < 0 ? beta * -vdotr : 0.0);
       const PetscReal pi_ = (Pi + qi) * rhoO2i, pj_ = (Pj + qj) * rhoO2j;
-      const PetscReal fpair = mj * (pi_ * Fwi + pj_ * Fwj);
-      for (int d = 0; d < 3; ++d) a[d] -= fpair * rhat[d];
+      const PetscReal G = pi_ * Fwi + pj_ * Fwj;  // dv_i/dt -= m_j G r_hat, dv_j/dt += m_i G r_hat
+      Acc *sj = to_j ? &acc[j] : nullptr;
+      s.vsig = std::max(s.vsig, vsig);
+      for (int d = 0; d < 3; ++d) s.a[d] -= mj * G * rhat[d];
+      if (sj) {
+        sj->vsig = std::max(sj->vsig, vsig);
+        for (int d = 0; d < 3; ++d) sj->a[d] += mi * G * rhat[d];
+      }
       if (adiabatic) {
-        du += mj * pi_ * vdotr * Fwi;
+        s.du += mj * pi_ * vdotr * Fwi;
+        if (sj) sj->du += mi * pj_ * vdotr * Fwj;
         if (alpha_u > 0) {
+          const PetscReal uj = xj[iu];
           const PetscReal vsigu = std::sqrt(std::fabs(Pi - Pj) * 2.0 / (rhoi + rhoj));
-          du += mj * alpha_u * vsigu * (ui - xj[iu]) * 0.5 * (Fwi * rhoOi + Fwj * rhoOj);
+          const PetscReal C = alpha_u * vsigu * (ui - uj) * 0.5 * (Fwi * rhoOi + Fwj * rhoOj);
+          s.du += mj * C;
+          if (sj) sj->du -= mi * C;
         }
       }
       if constexpr (MHD) {
@@ -107,29 +128,48 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
         const PetscReal Bir = Bi[0] * rhat[0] + Bi[1] * rhat[1] + Bi[2] * rhat[2];
         const PetscReal Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
         // Maxwell stress (Price 2012 eq. 103): dv_i/dt += sum_j m_j [M_i.r F_i/(Omega_i rho_i^2) + M_j.r F_j/(Omega_j rho_j^2)],
-        // magnetic part M.r = (B (B.r) - B^2/2 r)/mu0.
-        const PetscReal wi = mj * Fwi * rhoO2i * mu0inv, wj = mj * Fwj * rhoO2j * mu0inv;
-        for (int d = 0; d < 3; ++d) a[d] += wi * (Bi[d] * Bir - 0.5 * B2i * rhat[d]) + wj * (Bj[d] * Bjr - 0.5 * B2j * rhat[d]);
+        // magnetic part M.r = (B (B.r) - B^2/2 r)/mu0; the bracket X changes sign from j.
+        const PetscReal wi = Fwi * rhoO2i * mu0inv, wj = Fwj * rhoO2j * mu0inv;
+        for (int d = 0; d < 3; ++d) {
+          const PetscReal X = wi * (Bi[d] * Bir - 0.5 * B2i * rhat[d]) + wj * (Bj[d] * Bjr - 0.5 * B2j * rhat[d]);
+          s.a[d] += mj * X;
+          if (sj) sj->a[d] -= mi * X;
+        }
         // Borve subtraction: sum_j m_j [B_i.r F_i/(Omega_i rho_i^2) + B_j.r F_j/(Omega_j rho_j^2)]
-        sdiv += wi * Bir + wj * Bjr;
+        const PetscReal Y = wi * Bir + wj * Bjr;
+        s.sdiv += mj * Y;
+        if (sj) sj->sdiv -= mi * Y;
       }
       if constexpr (INDUCTION) {
         const PetscReal *Bj = lp.Bv(j);
         const PetscReal Bir = Bi[0] * rhat[0] + Bi[1] * rhat[1] + Bi[2] * rhat[2];
         const PetscReal Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
-        // Induction (Price 2012 eq. 111): dB_i/dt = -(1/(Omega_i rho_i)) sum_j m_j [v_ij (B_i.grad W) - B_i (v_ij.grad W)]
-        const PetscReal gi = mj * Fwi;
+        // Induction (Price 2012 eq. 111): dB_i/dt = -(1/(Omega_i rho_i)) sum_j m_j [v_ij (B_i.grad W) - B_i (v_ij.grad W)];
+        // from j: v_ji (B_j.r_ji) = v_ij (B_j.r) and v_ji.r_ji = v_ij.r.
         if (lagrangian)
-          for (int d = 0; d < 3; ++d) dB[d] += gi * (dv[d] * Bir - Bi[d] * vdotr);
-        // div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad W(h_i)
-        divB += gi * (Bir - Bjr);
+          for (int d = 0; d < 3; ++d) {
+            s.dB[d] += mj * Fwi * (dv[d] * Bir - Bi[d] * vdotr);
+            if (sj) sj->dB[d] += mi * Fwj * (dv[d] * Bjr - Bj[d] * vdotr);
+          }
+        // div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad W(h_i); (B_j - B_i).r_ji = (B_i - B_j).r
+        s.divB += mj * Fwi * (Bir - Bjr);
+        if (sj) sj->divB += mi * Fwj * (Bir - Bjr);
         if (cleaning) {
           // grad psi: symmetric (constrained: conjugate to the difference div B, Tricco & Price 2012)
-          // or difference form (Dedner / Price & Monaghan 2005).
+          // or difference form (Dedner / Price & Monaghan 2005); r_ji = -r.
           const PetscReal psij = lp.psi[j];
-          const PetscReal g = constrained ? mj * (psii * Fwi * rhoO2i + psij * Fwj * rhoO2j) * rhoi
-                                          : mj * (psij - psii) * Fwi * rhoOi;
-          for (int d = 0; d < 3; ++d) gpsi[d] += g * rhat[d];
+          if (constrained) {
+            const PetscReal g = psii * Fwi * rhoO2i + psij * Fwj * rhoO2j;
+            for (int d = 0; d < 3; ++d) {
+              s.gpsi[d] += mj * g * rhoi * rhat[d];
+              if (sj) sj->gpsi[d] -= mi * g * rhoj * rhat[d];
+            }
+          } else {
+            for (int d = 0; d < 3; ++d) {
+              s.gpsi[d] += mj * (psij - psii) * Fwi * rhoOi * rhat[d];
+              if (sj) sj->gpsi[d] -= mi * (psii - psij) * Fwj * rhoOj * rhat[d];
+            }
+          }
         }
         if (resist) {
           // Artificial resistivity (Price 2018 eq. 182): dB_i/dt += rho_i sum_j m_j alpha_B v_sig,B (B_i - B_j) Fbar/(2 rhobar^2),
@@ -139,34 +179,65 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
           const PetscReal alphaB = mp.ar == ArSwitch::Const ? mp.ar_alpha : 0.5 * (lp.Q(i, qAlphaB) + lp.Q(j, qAlphaB));
           const PetscReal Fbar = 0.5 * (Fwi * pf[i].Oinv + Fwj * fj.Oinv);
           const PetscReal rhobar = 0.5 * (rhoi + rhoj);
-          const PetscReal c = mj * alphaB * vsigB * Fbar / (rhobar * rhobar);
+          const PetscReal S = alphaB * vsigB * Fbar / (rhobar * rhobar);
           PetscReal dB2 = 0;
           for (int d = 0; d < 3; ++d) {
             const PetscReal e = Bi[d] - Bj[d];
-            dBres[d] += c * e;
+            s.dBres[d] += mj * S * e;
+            if (sj) sj->dBres[d] -= mi * S * e;
             dB2 += e * e;
           }
-          if (adiabatic) du -= 0.25 * c * dB2 * mu0inv;
+          if (adiabatic) {
+            s.du -= 0.25 * mj * S * dB2 * mu0inv;
+            if (sj) sj->du -= 0.25 * mi * S * dB2 * mu0inv;
+          }
         }
       }
     }
+    Acc &ai = acc[i];
+    for (int d = 0; d < 3; ++d) {
+      ai.a[d] += s.a[d];
+      ai.dB[d] += s.dB[d];
+      ai.dBres[d] += s.dBres[d];
+      ai.gpsi[d] += s.gpsi[d];
+    }
+    ai.du += s.du;
+    ai.divB += s.divB;
+    ai.sdiv += s.sdiv;
+    ai.vsig = std::max(ai.vsig, s.vsig);
+  }
+  ForceResult r;
+  for (PetscInt i = 0; i < nown; ++i) {
+    PetscReal *Fi = rates + i * nvar;
+    for (PetscInt k = 0; k < nvar; ++k) Fi[k] = 0;
+    if (lp.Q(i, qFlag) != 0) {  // boundary particle: moves with its fixed velocity, nothing else changes
+      for (int d = 0; d < dim; ++d) Fi[lay.ix + d] = lp.X(i)[3 + d];
+      continue;
+    }
+    const Acc &s = acc[i];
+    const PetscReal *vi = lp.X(i) + 3;
+    const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP);
+    PetscReal vsigmax = s.vsig, du = s.du;
     for (int d = 0; d < 3; ++d) {
       // Inactive axes: positions stay at 0 while v and B keep 3 components (2.5D MHD); the
       // hydro force has no component there, the magnetic tension may.
       Fi[lay.ix + d] = (d < dim) ? vi[d] : 0.0;
-      Fi[lay.iv + d] = a[d];
+      Fi[lay.iv + d] = s.a[d];
     }
     if constexpr (MHD) {
-      const PetscReal fsub = SubtractWeight(mp, Pi, B2i);
+      const PetscReal *Bi = lp.Bv(i);
+      const PetscReal fsub = SubtractWeight(mp, Pi, Bi[0] * Bi[0] + Bi[1] * Bi[1] + Bi[2] * Bi[2]);
       if (fsub > 0)
-        for (int d = 0; d < 3; ++d) Fi[lay.iv + d] -= fsub * Bi[d] * sdiv;
+        for (int d = 0; d < 3; ++d) Fi[lay.iv + d] -= fsub * Bi[d] * s.sdiv;
       vsigmax = std::max(vsigmax, ch);
     }
     if constexpr (INDUCTION) {
-      const PetscReal norm = -rhoOi;  // -1/(Omega_i rho_i)
+      const PetscReal *Bi = lp.Bv(i);
+      const PetscReal psii = cleaning ? lp.psi[i] : 0;
+      const PetscReal norm = -pf[i].rhoO;  // -1/(Omega_i rho_i)
       PetscReal dBdt[3];
-      for (int d = 0; d < 3; ++d) dBdt[d] = norm * dB[d] - gpsi[d] + 0.5 * rhoi * dBres[d];
-      divB *= norm;
+      for (int d = 0; d < 3; ++d) dBdt[d] = norm * s.dB[d] - s.gpsi[d] + 0.5 * rhoi * s.dBres[d];
+      const PetscReal divB = norm * s.divB;
       if (divBout) divBout[i] = divB;
       if (mp.induction == Induction::B) {
         for (int d = 0; d < 3; ++d) Fi[lay.iB + d] = dBdt[d];
