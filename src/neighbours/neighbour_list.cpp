@@ -80,47 +80,72 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     for (int d = 0; d < 3; ++d) xbin_[3 * q + d] = x[j * stride + d];
     hbin_[q] = h[j];
   }
+  // The search goes bin by bin: the particles of the bins within reach of bin B (the gap between
+  // the two bins below radius * max(h) of either) are gathered once into contiguous arrays, and
+  // every owned particle of B scans them with a branch-free append.
   PetscInt reach[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d) reach[d] = (PetscInt)std::ceil(radius * hmax * inv[d] * (1 - 1e-12));
-  start_.assign(nown + 1, 0);
-  nbr_.clear();
-  nbr_.reserve((size_t)nown * (dim == 3 ? 80 : dim == 2 ? 30 : 8));
-  const PetscReal r2fac = radius * radius, rmax2 = r2fac * hmax * hmax;
-  // Squared distance from coordinate y to the bin [b0, b0 + w) along one axis.
-  auto gap2 = [](PetscReal y, PetscReal b0, PetscReal w) {
-    const PetscReal g = y < b0 ? b0 - y : (y > b0 + w ? y - b0 - w : 0.0);
+  begin_.assign(nown, 0);
+  end_.assign(nown, 0);
+  if (nbr_.size() < (size_t)nown * (dim == 3 ? 100 : dim == 2 ? 30 : 8)) nbr_.resize((size_t)nown * (dim == 3 ? 100 : dim == 2 ? 30 : 8));
+  size_t npairs = 0;
+  const PetscReal r2fac = radius * radius;
+  // Squared gap along one axis between two bins dc apart.
+  auto gap2 = [](PetscInt dc, PetscReal w) {
+    const PetscReal g = (dc < 0 ? -dc : dc) > 1 ? ((dc < 0 ? -dc : dc) - 1) * w : 0.0;
     return g * g;
   };
-  for (PetscInt i = 0; i < nown; ++i) {
-    const PetscReal *xi = x + i * stride;
-    const PetscReal hi_ = h[i];
-    PetscInt c[3];
-    cell_of(xi, c);
+  for (PetscInt cc = 0; cc < ncell; ++cc) {
+    PetscInt nmine = 0;
+    for (PetscInt q = cell_start_[cc]; q < cell_start_[cc + 1]; ++q) nmine += cell_items_[q] < nown;
+    if (!nmine) continue;
+    const PetscInt c[3] = {cc % nc[0], (cc / nc[0]) % nc[1], cc / (nc[0] * nc[1])};
+    const PetscReal hB = cell_hmax_[cc];
+    cand_x_.clear();
+    cand_y_.clear();
+    cand_z_.clear();
+    cand_h_.clear();
+    cand_i_.clear();
     for (PetscInt cz = std::max<PetscInt>(0, c[2] - reach[2]); cz <= std::min<PetscInt>(nc[2] - 1, c[2] + reach[2]); ++cz) {
-      const PetscReal gz = dim > 2 ? gap2(xi[2], blo[2] + cz * bin[2], bin[2]) : 0.0;
-      if (gz >= rmax2) continue;
+      const PetscReal gz = dim > 2 ? gap2(cz - c[2], bin[2]) : 0.0;
       for (PetscInt cy = std::max<PetscInt>(0, c[1] - reach[1]); cy <= std::min<PetscInt>(nc[1] - 1, c[1] + reach[1]); ++cy) {
-        const PetscReal gyz = gz + (dim > 1 ? gap2(xi[1], blo[1] + cy * bin[1], bin[1]) : 0.0);
-        if (gyz >= rmax2) continue;
+        const PetscReal gyz = gz + (dim > 1 ? gap2(cy - c[1], bin[1]) : 0.0);
         for (PetscInt cx = std::max<PetscInt>(0, c[0] - reach[0]); cx <= std::min<PetscInt>(nc[0] - 1, c[0] + reach[0]); ++cx) {
-          const PetscInt cc = cx + nc[0] * (cy + nc[1] * cz);
-          const PetscReal hb = std::max(hi_, cell_hmax_[cc]);
-          if (gyz + gap2(xi[0], blo[0] + cx * bin[0], bin[0]) >= r2fac * hb * hb) continue;
-          for (PetscInt q = cell_start_[cc]; q < cell_start_[cc + 1]; ++q) {
-            const PetscReal *xj = &xbin_[3 * q];
-            PetscReal r2 = 0;
-            for (int d = 0; d < dim; ++d) {
-              const PetscReal e = xi[d] - xj[d];
-              r2 += e * e;
-            }
-            const PetscReal hm = std::max(hi_, hbin_[q]);
-            if (r2 < r2fac * hm * hm && cell_items_[q] != i) nbr_.push_back(cell_items_[q]);
+          const PetscInt c2 = cx + nc[0] * (cy + nc[1] * cz);
+          const PetscReal hb = std::max(hB, cell_hmax_[c2]);
+          if (gyz + gap2(cx - c[0], bin[0]) >= r2fac * hb * hb) continue;
+          for (PetscInt q = cell_start_[c2]; q < cell_start_[c2 + 1]; ++q) {
+            cand_x_.push_back(xbin_[3 * q]);
+            cand_y_.push_back(xbin_[3 * q + 1]);
+            cand_z_.push_back(xbin_[3 * q + 2]);
+            cand_h_.push_back(hbin_[q]);
+            cand_i_.push_back(cell_items_[q]);
           }
         }
       }
     }
-    start_[i + 1] = (PetscInt)nbr_.size();
+    const PetscInt ncand = (PetscInt)cand_i_.size();
+    const PetscReal *X = cand_x_.data(), *Y = cand_y_.data(), *Z = cand_z_.data(), *H = cand_h_.data();
+    const PetscInt *I = cand_i_.data();
+    for (PetscInt q0 = cell_start_[cc]; q0 < cell_start_[cc + 1]; ++q0) {
+      const PetscInt i = cell_items_[q0];
+      if (i >= nown) continue;
+      if (nbr_.size() < npairs + (size_t)ncand) nbr_.resize(std::max(nbr_.size() + nbr_.size() / 2, npairs + (size_t)ncand));
+      PetscInt *out = nbr_.data() + npairs;
+      const PetscReal xi = xbin_[3 * q0], yi = xbin_[3 * q0 + 1], zi = xbin_[3 * q0 + 2], hi_ = h[i];
+      PetscInt n = 0;
+      for (PetscInt q = 0; q < ncand; ++q) {
+        const PetscReal ex = xi - X[q], ey = dim > 1 ? yi - Y[q] : 0.0, ez = dim > 2 ? zi - Z[q] : 0.0;
+        const PetscReal r2 = ex * ex + ey * ey + ez * ez, hm = std::max(hi_, H[q]);
+        out[n] = I[q];
+        n += (r2 < r2fac * hm * hm) & (I[q] != i);
+      }
+      begin_[i] = (PetscInt)npairs;
+      end_[i] = (PetscInt)(npairs + n);
+      npairs += n;
+    }
   }
+  npairs_ = (PetscInt)npairs;  // nbr_ keeps its size: the next build reuses the memory
   PetscFunctionReturn(0);
 }
 

@@ -17,10 +17,10 @@ class NeighbourList {
   // origin, cell: corner and cell sizes of the DMDA grid the bins are aligned with.
   PetscErrorCode Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h,
                        PetscReal radius, const PetscReal origin[3], const PetscReal cell[3]);
-  PetscInt Begin(PetscInt i) const { return start_[i]; }
-  PetscInt End(PetscInt i) const { return start_[i + 1]; }
+  PetscInt Begin(PetscInt i) const { return begin_[i]; }
+  PetscInt End(PetscInt i) const { return end_[i]; }
   const PetscInt *Data() const { return nbr_.data(); }
-  PetscInt NumPairs() const { return (PetscInt)nbr_.size(); }
+  PetscInt NumPairs() const { return npairs_; }
   // h values the list was built with (the validity check compares new h against these).
   const std::vector<PetscReal> &BuildH() const { return hbuild_; }
   // Reuse of the list for later RHS evaluations of a step (same particles, moved by at most delta):
@@ -32,10 +32,12 @@ class NeighbourList {
   PetscReal Reach(PetscInt i, PetscReal skin) const { return hbuild_[i] * (1 + skin) - shrink_; }
 
  private:
-  std::vector<PetscInt> start_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
-  std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_, xbin_, hbin_;
+  std::vector<PetscInt> begin_, end_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
+  std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_, xbin_, hbin_, cand_x_, cand_y_, cand_z_, cand_h_;
+  std::vector<PetscInt> cand_i_;
   int dim_ = 3;
   PetscReal shrink_ = 0;
+  PetscInt npairs_ = 0;
 };
 
 }  // namespace spmhd
