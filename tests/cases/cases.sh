@@ -840,8 +840,8 @@ reliability)
     for f in $a/snap_*.h5; do $CMP diff $f $b/${f##*/} x,v,rho,h,u,B,psi,restart/state,restart/aux,restart/rate 0 > $W/cmp 2>&1 || { echo "FAIL ${f##*/}"; cat $W/cmp; fail=1; }; done
   }
   O=$(dirname $0)/../../options
-  OT="$MPI -n 2 $BIN -options_file $O/orszag_tang.opts -nx 32 -t_final 0.3 -output_dt 0.1 -quiet"
-  run $OT -output_dir $W/ref  # 93 steps, snap_00000..00003 (about 4 s on 2 cores)
+  OT="$MPI -n 2 $BIN -options_file $O/orszag_tang.opts -nx 48 -t_final 0.3 -output_dt 0.1 -quiet"
+  run $OT -output_dir $W/ref  # 136 steps, snap_00000..00003 (about 1 s on 2 cores; RK4 2 s, long enough for -max_walltime 1)
   # Item 5: a run killed after t = 0.2 (its rows after t = 0.2 and no snap_00003 left) and
   # restarted with -restart DIR (newest complete snapshot: snap_00002) leaves the uninterrupted run.
   mkdir -p $W/kill && cp $W/ref/* $W/kill/ && rm $W/kill/snap_00003.* && head -c 2000 /dev/urandom > $W/kill/snap_00009.h5

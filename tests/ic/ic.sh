@@ -39,7 +39,7 @@ orszag_tang)
   run $MPI -n 2 $BIN -setup file -ic_file $W/ot.h5 $C -output_dir $W/fA -options_allow_unused
   same "-setup file, vector potential np=2" $W/refA/snap_00001.h5 $W/fA/snap_00001.h5 $ALL,A
   C="-nx 16 -nz 4 -max_steps 5 -t_final 0.5 -quiet"
-  run $BIN -setup orszag_tang -dim 3 $C -output_dir $W/ref3
+  run $BIN -setup orszag_tang -dim 3 -ot_close_packed 0 $C -output_dir $W/ref3  # the cubic slab of orszag_tang_ic.py
   run $BIN -setup file -ic_file $W/ot3.h5 $C -output_dir $W/f3 -options_allow_unused
   same "-setup file, 3D slab np=1" $W/ref3/snap_00001.h5 $W/f3/snap_00001.h5 $ALL
   ;;
