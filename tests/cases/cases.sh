@@ -442,9 +442,10 @@ mhd_energy)
   ;;
 mhd_ranks)
   # Orszag-Tang initial RHS (forces, dB/dt, dpsi/dt in restart/rate; div B, alpha_B) on 1, 2, 4
-  # ranks agree to 1e-12 relative; also a 3D slab with Dedner cleaning and subtraction.
+  # ranks agree to 1e-12 relative; also a cubic 3D slab with Dedner cleaning and subtraction (on the
+  # cubic lattice div B cancels alike on every rank count; on the close-packed one it is round-off, 1e-15).
   O=$(dirname $0)/../../options
-  for c in "-options_file $O/orszag_tang.opts -nx 48" "-options_file $O/orszag_tang.opts -dim 3 -nx 24 -nz 6 -mhd_cleaning dedner -mhd_divb_subtract -mhd_induction b_over_rho"; do
+  for c in "-options_file $O/orszag_tang.opts -nx 48" "-options_file $O/orszag_tang.opts -dim 3 -nx 24 -nz 6 -ot_close_packed 0 -mhd_cleaning dedner -mhd_divb_subtract -mhd_induction b_over_rho"; do
     for n in 1 2 4; do run $MPI -n $n $BIN $c -t_final 0 -output_dir $W/r$n -quiet; done
     for n in 2 4; do
       $CMP diff $W/r1/snap_00000.h5 $W/r$n/snap_00000.h5 rho,B,divB,restart/rate 1e-12 | awk -v p="[$c] np=$n: " '{print p $0}' || fail=1
