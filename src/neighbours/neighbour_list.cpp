@@ -116,15 +116,16 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
           if (gyz + gap2(cx - c[0], bin[0]) >= r2fac * hb * hb) continue;
           for (PetscInt q = cell_start_[c2]; q < cell_start_[c2 + 1]; ++q) {
             cand_x_.push_back(xbin_[3 * q]);
-            cand_y_.push_back(xbin_[3 * q + 1]);
-            cand_z_.push_back(xbin_[3 * q + 2]);
-            cand_h_.push_back(hbin_[q]);
+            cand_y_.push_back(dim > 1 ? xbin_[3 * q + 1] : 0.0);
+            cand_z_.push_back(dim > 2 ? xbin_[3 * q + 2] : 0.0);
+            cand_h_.push_back(r2fac * hbin_[q] * hbin_[q]);  // the squared reach of j
             cand_i_.push_back(cell_items_[q]);
           }
         }
       }
     }
     const PetscInt ncand = (PetscInt)cand_i_.size();
+    cand_m_.resize(ncand);
     const PetscReal *X = cand_x_.data(), *Y = cand_y_.data(), *Z = cand_z_.data(), *H = cand_h_.data();
     const PetscInt *I = cand_i_.data();
     for (PetscInt q0 = cell_start_[cc]; q0 < cell_start_[cc + 1]; ++q0) {
@@ -132,13 +133,19 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
       if (i >= nown) continue;
       if (nbr_.size() < npairs + (size_t)ncand) nbr_.resize(std::max(nbr_.size() + nbr_.size() / 2, npairs + (size_t)ncand));
       PetscInt *out = nbr_.data() + npairs;
-      const PetscReal xi = xbin_[3 * q0], yi = xbin_[3 * q0 + 1], zi = xbin_[3 * q0 + 2], hi_ = h[i];
+      const PetscReal xi = xbin_[3 * q0], yi = dim > 1 ? xbin_[3 * q0 + 1] : 0.0, zi = dim > 2 ? xbin_[3 * q0 + 2] : 0.0, hi_ = h[i];
+      // Two loops: the distance test over the contiguous candidates (which the compiler vectorises;
+      // the inactive axes are gathered as 0) into a mask, then the append of the masked ones.
+      const PetscReal thr_i = r2fac * hi_ * hi_;
+      PetscInt *M = cand_m_.data();
+      for (PetscInt q = 0; q < ncand; ++q) {
+        const PetscReal ex = xi - X[q], ey = yi - Y[q], ez = zi - Z[q];
+        M[q] = ex * ex + ey * ey + ez * ez < std::max(thr_i, H[q]);
+      }
       PetscInt n = 0;
       for (PetscInt q = 0; q < ncand; ++q) {
-        const PetscReal ex = xi - X[q], ey = dim > 1 ? yi - Y[q] : 0.0, ez = dim > 2 ? zi - Z[q] : 0.0;
-        const PetscReal r2 = ex * ex + ey * ey + ez * ez, hm = std::max(hi_, H[q]);
         out[n] = I[q];
-        n += (r2 < r2fac * hm * hm) & (I[q] != i);
+        n += M[q] & (I[q] != i);
       }
       begin_[i] = (PetscInt)npairs;
       end_[i] = (PetscInt)(npairs + n);

@@ -34,7 +34,7 @@ class NeighbourList {
  private:
   std::vector<PetscInt> begin_, end_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
   std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_, xbin_, hbin_, cand_x_, cand_y_, cand_z_, cand_h_;
-  std::vector<PetscInt> cand_i_;
+  std::vector<PetscInt> cand_i_, cand_m_;
   int dim_ = 3;
   PetscReal shrink_ = 0;
   PetscInt npairs_ = 0;
