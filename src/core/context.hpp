@@ -135,7 +135,8 @@ struct Domain {
 enum Q : int { qM = 0, qH, qRho, qOmega, qP, qCs, qAlpha, qFlag, qDivv, qVsig, qAlphaB, qEta, qVpP, kNq };
 
 // Persistent non-integrated per-particle fields (migrate with the particle, go to restart).
-// aDlnhDt, aTh: d ln h/dt = div v/dim at the evaluation (time aTh) that left aH, for the next h guess.
-enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, aDlnhDt, aTh, kNaux };
+// aDlnhDt, aTh: d ln h/dt = div v/dim at the evaluation (time aTh) that left aH, for the next h guess;
+// aDlnhDtPrev, aThPrev: the same at the evaluation before (the guess's second-order term).
+enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, aDlnhDt, aTh, aDlnhDtPrev, aThPrev, kNaux };
 
 }  // namespace spmhd

@@ -503,6 +503,19 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
     return &it->second;
   };
   const auto *state = need("restart/state", (int)lay_.nvar), *aux = need("restart/aux", (int)kNaux);
+  std::vector<PetscReal> aux_padded;
+  if (!aux && need("restart/aux", (int)aDlnhDtPrev)) {
+    // Written before the h guess kept its previous d ln h/dt: the first guesses are linear again.
+    const auto &a6 = sd.fields["restart/aux"];
+    const size_t n = a6.size() / aDlnhDtPrev;
+    aux_padded.resize(n * kNaux);
+    for (size_t p = 0; p < n; ++p) {
+      std::copy(&a6[p * aDlnhDtPrev], &a6[(p + 1) * aDlnhDtPrev], &aux_padded[p * kNaux]);
+      aux_padded[p * kNaux + aDlnhDtPrev] = a6[p * aDlnhDtPrev + aDlnhDt];
+      aux_padded[p * kNaux + aThPrev] = a6[p * aDlnhDtPrev + aTh];
+    }
+    aux = &aux_padded;
+  }
   const auto *rate = need("restart/rate", (int)lay_.nvar), *m = need("m", 1), *flag = need("restart/flag", 1);
   PetscCheck(state && aux && rate && m && flag, m_.comm, PETSC_ERR_FILE_UNEXPECTED,
              "-restart %s: not a restart snapshot of this configuration (needs /restart/state with %" PetscInt_FMT " components; same -eos_type and -av_switch as the run that wrote it)",

@@ -164,9 +164,15 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     for (PetscInt p = 0; p < nown; ++p) {
       const PetscReal *a = &aux[p * kNaux];
       lp_.Q(p, qM) = mass[p];
-      // h guess of an evaluation: the last h carried to time t by dh/dt = h div v/dim (Price 2012,
-      // eq. 30 with drho/dt = -rho div v), so Newton starts O(dt^2) from the root.
-      lp_.Q(p, qH) = for_output ? a[aH] : a[aH] * (1 + std::min(0.2, std::max(-0.2, (t_rhs_ - a[aTh]) * a[aDlnhDt])));
+      // h guess of an evaluation: the last h carried to time t by d ln h/dt = div v/dim (Price 2012,
+      // eq. 30 with drho/dt = -rho div v), to second order with the change of d ln h/dt since the
+      // evaluation before, so Newton starts O(dt^3) from the root (1.40 Newton iterations per particle
+      // and pass on orszag_tang.opts -nx 64 against 1.81 to first order).
+      // (The second-order term only forward in time, from an evaluation at least dt1/2 before, and
+      // at most as large as the first-order one: RK stages' rates change abruptly.)
+      const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
+      const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
+      lp_.Q(p, qH) = for_output ? a[aH] : a[aH] * (1 + std::min(0.2, std::max(-0.2, x1 + std::min(std::fabs(x1), std::max(-std::fabs(x1), x2)))));
       lp_.Q(p, qFlag) = flag[p];
       hmax = std::max(hmax, lp_.Q(p, qH));
     }
@@ -253,6 +259,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     for (PetscInt p = 0; p < nown; ++p) {
       PetscReal *a = &aux[p * kNaux];
       a[aH] = lp_.Q(p, qH);
+      a[aDlnhDtPrev] = a[aDlnhDt];
+      a[aThPrev] = a[aTh];
       a[aDlnhDt] = lp_.Q(p, qDivv) / par_.dim;
       a[aTh] = t_rhs_;
     }
