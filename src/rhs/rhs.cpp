@@ -32,12 +32,12 @@ PetscErrorCode Rhs::BuildHalo() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux) {
+PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, PetscReal hmax_at_least) {
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscInt n;
   PetscCall(store_.LocalSize(&n));
-  PetscReal hmax = 0, vmax = 0;
+  PetscReal hmax = hmax_at_least, vmax = 0;
   for (PetscInt p = 0; p < n; ++p) {
     hmax = std::max(hmax, aux[p * kNaux + aH]);
     const PetscReal *v = s + p * lay_.nvar + lay_.iv;
@@ -125,9 +125,13 @@ PetscErrorCode Rhs::HDiverges(int pass, PetscInt64 outgrown) {
   PetscReal box = 0;
   for (int d = 0; d < par_.dim; ++d) box = std::max(box, m_.grid_hi[d] - m_.grid_lo[d]);
   const PetscReal R = kernels::Radius(par_.kernel);
-  PetscCheck(R * glob[0] <= box, comm_, PETSC_ERR_CONV_FAILED,
+  PetscCheck(R * glob[0] <= box || outgrown < 0, comm_, PETSC_ERR_CONV_FAILED,
              "h iteration diverges at t = %g: h = %g, kernel support %g beyond the box (%g); %" PetscInt64_FMT " particles still outgrow their neighbour lists",
              (double)t_rhs_, (double)glob[0], (double)(R * glob[0]), (double)box, outgrown);
+  PetscCheck(R * glob[0] <= box, comm_, PETSC_ERR_CONV_FAILED, "h iteration diverges at t = %g: h = %g, kernel support %g beyond the box (%g)",
+             (double)t_rhs_, (double)glob[0], (double)(R * glob[0]), (double)box);
+  PetscCheck(pass < 100 || outgrown >= 0, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle at t = %g after %d halo rebuilds for the growing h",
+             (double)t_rhs_, pass);
   PetscCheck(pass < 100, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle at t = %g after %d neighbour searches: %" PetscInt64_FMT " particles outgrow them",
              (double)t_rhs_, pass, outgrown);
   PetscFunctionReturn(0);
@@ -152,7 +156,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   DensityResult dres;
   bool reused = false;
   for (int attempt = 0;; ++attempt) {
-    if (attempt > 0) PetscCall(HDiverges(attempt, 1));
+    if (attempt > 0) PetscCall(HDiverges(attempt, -1));  // -1: counting halo rebuilds
     lp_.nown = nown;
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
@@ -189,7 +193,9 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscFunctionReturn(0);
     }
     if (!valid) {
-      PetscCall(BuildHaloFrom(u, aux));
+      // Wide enough for the guesses, which may exceed the last h (built from aux alone, the halo
+      // would come out the same and the guesses would never fit).
+      PetscCall(BuildHaloFrom(u, aux, hmax));
       continue;
     }
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));

@@ -40,7 +40,8 @@ class Rhs {
   PetscErrorCode PrepareAt(Vec U);
   // Halo for the particles as they are in the swarm (after a migration or a restart).
   PetscErrorCode BuildHalo();
-  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux);
+  // hmax_at_least: a local h the halo must also cover (the h guesses of an evaluation).
+  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux, PetscReal hmax_at_least = 0);
   // -mhd_smooth_every: B <- kernel average of B on the swarm state.
   PetscErrorCode SmoothMagneticField();
 
