@@ -72,24 +72,27 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   cell_items_.resize(nloc);
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
-  // Positions and h in bin order: the candidate loops below read contiguous memory.
+  // Positions (0 on inactive axes) and squared reaches radius^2 h^2 in bin order, one array each:
+  // the candidate loops below read them contiguously.
+  const PetscReal r2fac = radius * radius;
   xbin_.resize(3 * (size_t)nloc);
   hbin_.resize(nloc);
   for (PetscInt q = 0; q < nloc; ++q) {
     const PetscInt j = cell_items_[q];
-    for (int d = 0; d < 3; ++d) xbin_[3 * q + d] = x[j * stride + d];
-    hbin_[q] = h[j];
+    for (int d = 0; d < 3; ++d) xbin_[d * (size_t)nloc + q] = d < dim ? x[j * stride + d] : 0.0;
+    hbin_[q] = r2fac * h[j] * h[j];
   }
-  // The search goes bin by bin: the particles of the bins within reach of bin B (the gap between
-  // the two bins below radius * max(h) of either) are gathered once into contiguous arrays, and
-  // every owned particle of B scans them with a branch-free append.
+  const PetscReal *X = xbin_.data(), *Y = X + nloc, *Z = Y + nloc, *H2 = hbin_.data();
+  const PetscInt *I = cell_items_.data();
+  // The search goes bin by bin. The bins within reach of bin B (the gap between the two below
+  // radius * max(h) of either) form, row by row along x, contiguous runs of particles; every owned
+  // particle of B tests each run into a mask, then appends the masked ones.
   PetscInt reach[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d) reach[d] = (PetscInt)std::ceil(radius * hmax * inv[d] * (1 - 1e-12));
   begin_.assign(nown, 0);
   end_.assign(nown, 0);
   if (nbr_.size() < (size_t)nown * (dim == 3 ? 100 : dim == 2 ? 30 : 8)) nbr_.resize((size_t)nown * (dim == 3 ? 100 : dim == 2 ? 30 : 8));
   size_t npairs = 0;
-  const PetscReal r2fac = radius * radius;
   // Squared gap along one axis between two bins dc apart.
   auto gap2 = [](PetscInt dc, PetscReal w) {
     const PetscReal g = (dc < 0 ? -dc : dc) > 1 ? ((dc < 0 ? -dc : dc) - 1) * w : 0.0;
@@ -97,56 +100,56 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   };
   for (PetscInt cc = 0; cc < ncell; ++cc) {
     PetscInt nmine = 0;
-    for (PetscInt q = cell_start_[cc]; q < cell_start_[cc + 1]; ++q) nmine += cell_items_[q] < nown;
+    for (PetscInt q = cell_start_[cc]; q < cell_start_[cc + 1]; ++q) nmine += I[q] < nown;
     if (!nmine) continue;
     const PetscInt c[3] = {cc % nc[0], (cc / nc[0]) % nc[1], cc / (nc[0] * nc[1])};
     const PetscReal hB = cell_hmax_[cc];
-    cand_x_.clear();
-    cand_y_.clear();
-    cand_z_.clear();
-    cand_h_.clear();
-    cand_i_.clear();
+    runs_.clear();
+    PetscInt ncand = 0;
     for (PetscInt cz = std::max<PetscInt>(0, c[2] - reach[2]); cz <= std::min<PetscInt>(nc[2] - 1, c[2] + reach[2]); ++cz) {
       const PetscReal gz = dim > 2 ? gap2(cz - c[2], bin[2]) : 0.0;
       for (PetscInt cy = std::max<PetscInt>(0, c[1] - reach[1]); cy <= std::min<PetscInt>(nc[1] - 1, c[1] + reach[1]); ++cy) {
         const PetscReal gyz = gz + (dim > 1 ? gap2(cy - c[1], bin[1]) : 0.0);
-        for (PetscInt cx = std::max<PetscInt>(0, c[0] - reach[0]); cx <= std::min<PetscInt>(nc[0] - 1, c[0] + reach[0]); ++cx) {
-          const PetscInt c2 = cx + nc[0] * (cy + nc[1] * cz);
-          const PetscReal hb = std::max(hB, cell_hmax_[c2]);
-          if (gyz + gap2(cx - c[0], bin[0]) >= r2fac * hb * hb) continue;
-          for (PetscInt q = cell_start_[c2]; q < cell_start_[c2 + 1]; ++q) {
-            cand_x_.push_back(xbin_[3 * q]);
-            cand_y_.push_back(dim > 1 ? xbin_[3 * q + 1] : 0.0);
-            cand_z_.push_back(dim > 2 ? xbin_[3 * q + 2] : 0.0);
-            cand_h_.push_back(r2fac * hbin_[q] * hbin_[q]);  // the squared reach of j
-            cand_i_.push_back(cell_items_[q]);
-          }
+        const PetscInt row = nc[0] * (cy + nc[1] * cz);
+        auto in_reach = [&](PetscInt cx) {
+          const PetscReal hb = std::max(hB, cell_hmax_[row + cx]);
+          return gyz + gap2(cx - c[0], bin[0]) < r2fac * hb * hb;
+        };
+        // The run from the first to the last bin of the row within reach (bins between them that
+        // are not only cost a distance test each).
+        PetscInt lo = std::max<PetscInt>(0, c[0] - reach[0]), hi = std::min<PetscInt>(nc[0] - 1, c[0] + reach[0]);
+        while (lo <= hi && !in_reach(lo)) ++lo;
+        while (hi >= lo && !in_reach(hi)) --hi;
+        if (lo > hi) continue;
+        const PetscInt q0 = cell_start_[row + lo], q1 = cell_start_[row + hi + 1];
+        if (q1 > q0) {
+          runs_.push_back(q0);
+          runs_.push_back(q1);
+          ncand += q1 - q0;
         }
       }
     }
-    const PetscInt ncand = (PetscInt)cand_i_.size();
     cand_m_.resize(ncand);
-    const PetscReal *X = cand_x_.data(), *Y = cand_y_.data(), *Z = cand_z_.data(), *H = cand_h_.data();
-    const PetscInt *I = cand_i_.data();
-    for (PetscInt q0 = cell_start_[cc]; q0 < cell_start_[cc + 1]; ++q0) {
-      const PetscInt i = cell_items_[q0];
+    PetscInt *M = cand_m_.data();
+    for (PetscInt qi = cell_start_[cc]; qi < cell_start_[cc + 1]; ++qi) {
+      const PetscInt i = I[qi];
       if (i >= nown) continue;
       if (nbr_.size() < npairs + (size_t)ncand) nbr_.resize(std::max(nbr_.size() + nbr_.size() / 2, npairs + (size_t)ncand));
       PetscInt *out = nbr_.data() + npairs;
-      const PetscReal xi = xbin_[3 * q0], yi = dim > 1 ? xbin_[3 * q0 + 1] : 0.0, zi = dim > 2 ? xbin_[3 * q0 + 2] : 0.0, hi_ = h[i];
-      // Two loops: the distance test over the contiguous candidates (which the compiler vectorises;
-      // the inactive axes are gathered as 0) into a mask, then the append of the masked ones.
-      const PetscReal thr_i = r2fac * hi_ * hi_;
-      PetscInt *M = cand_m_.data();
-      for (PetscInt q = 0; q < ncand; ++q) {
-        const PetscReal ex = xi - X[q], ey = yi - Y[q], ez = zi - Z[q];
-        M[q] = ex * ex + ey * ey + ez * ez < std::max(thr_i, H[q]);
-      }
+      const PetscReal xi = X[qi], yi = Y[qi], zi = Z[qi], thr_i = H2[qi];
+      PetscInt m = 0;
+      for (size_t r = 0; r < runs_.size(); r += 2)
+        for (PetscInt q = runs_[r]; q < runs_[r + 1]; ++q, ++m) {
+          const PetscReal ex = xi - X[q], ey = yi - Y[q], ez = zi - Z[q];
+          M[m] = ex * ex + ey * ey + ez * ez < std::max(thr_i, H2[q]);
+        }
       PetscInt n = 0;
-      for (PetscInt q = 0; q < ncand; ++q) {
-        out[n] = I[q];
-        n += M[q] & (I[q] != i);
-      }
+      m = 0;
+      for (size_t r = 0; r < runs_.size(); r += 2)
+        for (PetscInt q = runs_[r]; q < runs_[r + 1]; ++q, ++m) {
+          out[n] = I[q];
+          n += M[m] & (I[q] != i);
+        }
       begin_[i] = (PetscInt)npairs;
       end_[i] = (PetscInt)(npairs + n);
       npairs += n;

@@ -33,8 +33,8 @@ class NeighbourList {
 
  private:
   std::vector<PetscInt> begin_, end_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
-  std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_, xbin_, hbin_, cand_x_, cand_y_, cand_z_, cand_h_;
-  std::vector<PetscInt> cand_i_, cand_m_;
+  std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_, xbin_, hbin_;  // xbin_: x, y, z in bin order, one block each
+  std::vector<PetscInt> runs_, cand_m_;  // runs_: [q0, q1) pairs of the bins within reach of a bin
   int dim_ = 3;
   PetscReal shrink_ = 0;
   PetscInt npairs_ = 0;
