@@ -1,5 +1,6 @@
 // Binning of owned + ghost particles into bins aligned with the DMDA's cells (sized by the median
-// h; a search skips bins out of reach of both h_i and the bin's largest h) and the CSR neighbour list of each owned particle,
+// h; the search of a bin scans, row by row, the runs of bins within reach of its largest h or
+// theirs) and the neighbour list of each owned particle (Begin(i)..End(i) in one array),
 // built once per RHS evaluation and shared by the density and force passes. A pair (i, j) is
 // listed when r_ij < R (1 + skin) max(h_i, h_j), so the list stays valid for gather (h_i) and
 // scatter (h_j) sums while no h grows by more than the skin factor.
