@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "core/events.hpp"
 #include "core/guards.hpp"
@@ -125,15 +126,12 @@ PetscErrorCode Rhs::HDiverges(int pass, PetscInt64 outgrown) {
   PetscReal box = 0;
   for (int d = 0; d < par_.dim; ++d) box = std::max(box, m_.grid_hi[d] - m_.grid_lo[d]);
   const PetscReal R = kernels::Radius(par_.kernel);
-  PetscCheck(R * glob[0] <= box || outgrown < 0, comm_, PETSC_ERR_CONV_FAILED,
-             "h iteration diverges at t = %g: h = %g, kernel support %g beyond the box (%g); %" PetscInt64_FMT " particles still outgrow their neighbour lists",
-             (double)t_rhs_, (double)glob[0], (double)(R * glob[0]), (double)box, outgrown);
-  PetscCheck(R * glob[0] <= box, comm_, PETSC_ERR_CONV_FAILED, "h iteration diverges at t = %g: h = %g, kernel support %g beyond the box (%g)",
-             (double)t_rhs_, (double)glob[0], (double)(R * glob[0]), (double)box);
-  PetscCheck(pass < 100 || outgrown >= 0, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle at t = %g after %d halo rebuilds for the growing h",
-             (double)t_rhs_, pass);
-  PetscCheck(pass < 100, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle at t = %g after %d neighbour searches: %" PetscInt64_FMT " particles outgrow them",
-             (double)t_rhs_, pass, outgrown);
+  // outgrown < 0: the caller counts halo rebuilds, not neighbour searches.
+  const std::string what = outgrown < 0 ? "halo rebuilds for the growing h"
+                                        : "neighbour searches: " + std::to_string(outgrown) + " particles outgrow them";
+  PetscCheck(R * glob[0] <= box, comm_, PETSC_ERR_CONV_FAILED, "h iteration diverges at t = %g: h = %g, kernel support %g beyond the box (%g) after %d %s",
+             (double)t_rhs_, (double)glob[0], (double)(R * glob[0]), (double)box, pass, what.c_str());
+  PetscCheck(pass < 100, comm_, PETSC_ERR_CONV_FAILED, "h iteration did not settle at t = %g after %d %s", (double)t_rhs_, pass, what.c_str());
   PetscFunctionReturn(0);
 }
 
@@ -174,9 +172,13 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       // and pass on orszag_tang.opts -nx 64 against 1.81 to first order).
       // (The second-order term only forward in time, from an evaluation at least dt1/2 before, and
       // at most as large as the first-order one: RK stages' rates change abruptly.)
-      const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
-      const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
-      lp_.Q(p, qH) = for_output ? a[aH] : a[aH] * (1 + std::min(0.2, std::max(-0.2, x1 + std::min(std::fabs(x1), std::max(-std::fabs(x1), x2)))));
+      if (for_output) {
+        lp_.Q(p, qH) = a[aH];
+      } else {
+        const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
+        const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
+        lp_.Q(p, qH) = a[aH] * (1 + std::clamp(x1 + std::clamp(x2, -std::fabs(x1), std::fabs(x1)), -0.2, 0.2));
+      }
       lp_.Q(p, qFlag) = flag[p];
       hmax = std::max(hmax, lp_.Q(p, qH));
     }
