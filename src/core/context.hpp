@@ -137,6 +137,9 @@ enum Q : int { qM = 0, qH, qRho, qOmega, qP, qCs, qAlpha, qFlag, qDivv, qVsig, q
 // Persistent non-integrated per-particle fields (migrate with the particle, go to restart).
 // aDlnhDt, aTh: d ln h/dt = div v/dim at the evaluation (time aTh) that left aH, for the next h guess;
 // aDlnhDtPrev, aThPrev: the same at the evaluation before (the guess's second-order term).
-enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, aDlnhDt, aTh, aDlnhDtPrev, aThPrev, kNaux };
+// Individual time steps (integrators/block_leapfrog.hpp): aRho, aOmega, aAlphaB, the density-pass
+// results of the last evaluation (what an inactive particle shows its neighbours); aDtLim, the
+// particle's own step limit from that evaluation; aDtBin, the step of its time-step bin.
+enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, aDlnhDt, aTh, aDlnhDtPrev, aThPrev, aRho, aOmega, aAlphaB, aDtLim, aDtBin, kNaux };
 
 }  // namespace spmhd

@@ -105,6 +105,7 @@ PetscErrorCode Sim::Run() {
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, hit, 2, MPIU_INT64, MPI_SUM, comm_));
   PetscCall(PetscPrintf(comm_, "neighbour lists: %" PetscInt64_FMT " builds, %" PetscInt64_FMT " halo builds, %" PetscInt64_FMT " migrations; %.2f h-rho Newton iterations per particle and pass\n",
                         rhs_.ListBuilds(), rhs_.HaloBuilds(), st_.Migrations(), hit[1] ? (double)hit[0] / (double)hit[1] : 0.0));
+  if (st_.Blocks()) PetscCall(st_.Blocks()->PrintStats(comm_));
   if (resist_.Scheme().on && st_.Step() > step0) {
     PetscReal dte = rhs_.ExplicitDiffusiveLimit();
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dte, 1, MPIU_REAL, MPI_MIN, comm_));

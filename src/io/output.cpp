@@ -504,15 +504,19 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   };
   const auto *state = need("restart/state", (int)lay_.nvar), *aux = need("restart/aux", (int)kNaux);
   std::vector<PetscReal> aux_padded;
-  if (!aux && need("restart/aux", (int)aDlnhDtPrev)) {
-    // Written before the h guess kept its previous d ln h/dt: the first guesses are linear again.
-    const auto &a6 = sd.fields["restart/aux"];
-    const size_t n = a6.size() / aDlnhDtPrev;
-    aux_padded.resize(n * kNaux);
+  for (const int old_n : {(int)aDlnhDtPrev, (int)aRho}) {
+    if (aux || !need("restart/aux", old_n)) continue;
+    // Written before the h guess kept its previous d ln h/dt (6 columns: the first guesses are
+    // linear again) or before individual time steps (8 columns: their slots start empty).
+    const auto &ao = sd.fields["restart/aux"];
+    const size_t n = ao.size() / old_n;
+    aux_padded.assign(n * kNaux, 0.0);
     for (size_t p = 0; p < n; ++p) {
-      std::copy(&a6[p * aDlnhDtPrev], &a6[(p + 1) * aDlnhDtPrev], &aux_padded[p * kNaux]);
-      aux_padded[p * kNaux + aDlnhDtPrev] = a6[p * aDlnhDtPrev + aDlnhDt];
-      aux_padded[p * kNaux + aThPrev] = a6[p * aDlnhDtPrev + aTh];
+      std::copy(&ao[p * old_n], &ao[(p + 1) * old_n], &aux_padded[p * kNaux]);
+      if (old_n == aDlnhDtPrev) {
+        aux_padded[p * kNaux + aDlnhDtPrev] = ao[p * old_n + aDlnhDt];
+        aux_padded[p * kNaux + aThPrev] = ao[p * old_n + aTh];
+      }
     }
     aux = &aux_padded;
   }

@@ -133,4 +133,12 @@ PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) 
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode Halo::ReduceMax(PetscInt *local) const {
+  PetscFunctionBegin;
+  std::vector<PetscInt> leaf(local, local + nown_ + nghost_);
+  PetscCall(PetscSFReduceBegin(sf_, MPIU_INT, leaf.data(), local, MPI_MAX));
+  PetscCall(PetscSFReduceEnd(sf_, MPIU_INT, leaf.data(), local, MPI_MAX));
+  PetscFunctionReturn(0);
+}
+
 }  // namespace spmhd

@@ -25,6 +25,9 @@ class Halo {
   // Fill ghost records (k reals each) of `local` (size (nown + nghost) * k) from the owned ones.
   // If shift_offset >= 0, the ghost's periodic shift is added to reals [shift_offset, +3).
   PetscErrorCode Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const;
+  // The reverse, one integer per particle: each owned entry of `local` becomes the largest of
+  // itself and its ghosts' entries (on every rank that holds one).
+  PetscErrorCode ReduceMax(PetscInt *local) const;
   PetscInt NumOwned() const { return nown_; }
   PetscInt NumGhosts() const { return nghost_; }
   PetscReal Width() const { return width_; }

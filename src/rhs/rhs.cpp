@@ -102,16 +102,69 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool 
   PetscFunctionReturn(0);
 }
 
-// Neighbour list of lp_ at the current h; later passes reuse it while the particles stay in its reach.
-PetscErrorCode Rhs::BuildNeighbours() {
+// Neighbour list of L (lp_, or the active set lc_) at its current h; later passes reuse lp_'s list
+// while the particles stay in its reach.
+PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
   PetscFunctionBegin;
-  hbuf_.resize(lp_.nloc);
-  for (PetscInt p = 0; p < lp_.nloc; ++p) hbuf_[p] = lp_.Q(p, qH);
+  hbuf_.resize(L.nloc);
+  for (PetscInt p = 0; p < L.nloc; ++p) hbuf_[p] = L.Q(p, qH);
   const PetscReal dacell[3] = {store_.CellSize(0), store_.CellSize(1), store_.CellSize(2)};
-  PetscCall(nl_.Build((int)par_.dim, lp_.nown, lp_.nloc, lp_.S.data(), lp_.nvar, hbuf_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
+  PetscCall(nl_.Build((int)par_.dim, L.nown, L.nloc, L.S.data(), L.nvar, hbuf_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
                       grid_lo_.data(), dacell));
-  nl_valid_ = PETSC_TRUE;
+  nl_valid_ = &L == &lp_ ? PETSC_TRUE : PETSC_FALSE;
   ++nlist_builds_;
+  PetscFunctionReturn(0);
+}
+
+// The active set of an evaluation with individual time steps: lc_ holds the active owned
+// particles first (its "owned" ones) and every other particle of lp_ after them (inactive owned
+// ones and ghosts, which only act on the active), so that the passes run unchanged on it.
+// perm_[c] is the lp_ slot of lc_ slot c.
+void Rhs::GatherActive(const std::vector<char> &active) {
+  perm_.clear();
+  for (PetscInt p = 0; p < lp_.nown; ++p)
+    if (active[p]) perm_.push_back(p);
+  lc_.nown = (PetscInt)perm_.size();
+  for (PetscInt p = 0; p < lp_.nown; ++p)
+    if (!active[p]) perm_.push_back(p);
+  for (PetscInt p = lp_.nown; p < lp_.nloc; ++p) perm_.push_back(p);
+  lc_.nloc = lp_.nloc;
+  lc_.nvar = lp_.nvar;
+  lc_.S.resize(lp_.S.size());
+  for (PetscInt c = 0; c < lc_.nloc; ++c) std::copy_n(&lp_.S[perm_[c] * lp_.nvar], lp_.nvar, &lc_.S[c * lp_.nvar]);
+  lc_.q.resize(lp_.q.size());
+  CopyActive(false, 0);
+}
+
+// q (and from_slot 1: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
+// slots into lp_; otherwise every lc_ slot from c = first on is taken from lp_.
+void Rhs::CopyActive(bool to_lp, PetscInt first, bool fields) {
+  auto copy = [&](std::vector<PetscReal> &full, std::vector<PetscReal> &comp, PetscInt k) {
+    if (full.empty()) return;
+    comp.resize(full.size());
+    if (to_lp) {
+      for (PetscInt c = 0; c < lc_.nown; ++c) std::copy_n(&comp[c * k], k, &full[perm_[c] * k]);
+    } else {
+      for (PetscInt c = first; c < lc_.nloc; ++c) std::copy_n(&full[perm_[c] * k], k, &comp[c * k]);
+    }
+  };
+  copy(lp_.q, lc_.q, kNq);
+  if (!fields) return;
+  copy(lp_.B, lc_.B, 3);
+  copy(lp_.psi, lc_.psi, 1);
+  lc_.ch = lp_.ch;
+  lc_.sigma_clean = lp_.sigma_clean;
+}
+
+// The ghosts' q from their owners; with an active set, its owned slots go to lp_ first and its
+// other slots come back from lp_.
+PetscErrorCode Rhs::SyncGhostQ(bool compact) {
+  PetscFunctionBegin;
+  if (compact) CopyActive(true, 0);
+  PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+  PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+  PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  if (compact) CopyActive(false, lc_.nown);
   PetscFunctionReturn(0);
 }
 
@@ -136,13 +189,28 @@ PetscErrorCode Rhs::HDiverges(int pass, PetscInt64 outgrown) {
 }
 
 // Fills lp_ (owned + ghosts), runs the density pass and, unless for_output, the force pass.
-PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates) {
+// active (individual time steps): only the marked owned particles get new h, density and rates;
+// the others act on them with their predicted state and the density of their last evaluation.
+PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active) {
   PetscFunctionBegin;
   prep_id_ = -1;  // lp_ no longer belongs to the Vec PrepareAt saw last
   divB_valid_ = PETSC_FALSE;
   const PetscInt nvar = lay_.nvar;
   PetscInt nown;
   PetscCall(store_.LocalSize(&nown));
+  // The passes run on the active set lc_ when some particle of some rank is inactive.
+  bool compact = false;
+  if (active) {
+    PetscInt64 cnt[2] = {0, nown};
+    for (PetscInt p = 0; p < nown; ++p) cnt[0] += (*active)[p] ? 1 : 0;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, cnt, 2, MPIU_INT64, MPI_SUM, comm_));
+    compact = cnt[0] < cnt[1];
+    PetscCheck(!compact || !par_.mhd.on || par_.mhd.formulation == Formulation::B, comm_, PETSC_ERR_SUP,
+               "individual time steps need -mhd_formulation b (the potentials' field pass runs over every particle)");
+    PetscCheck(!compact || !ext_force_, comm_, PETSC_ERR_SUP, "individual time steps do not take the rates of a coupling code (SpmhdSetExternalForce)");
+  }
+  last_compact_ = compact;
+  auto is_active = [&](PetscInt p) { return !compact || (*active)[p]; };
   SwarmField<PetscReal> auxf, massf;
   SwarmField<PetscInt> flagf;
   PetscCall(auxf.Get(store_.swarm, fields::kAux));
@@ -174,6 +242,14 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       // at most as large as the first-order one: RK stages' rates change abruptly.)
       if (for_output) {
         lp_.Q(p, qH) = a[aH];
+      } else if (!is_active(p)) {
+        // inactive: the h and density of its last evaluation carried to t by d ln h/dt (as the h
+        // guess, to first order), rho = rho_last (h_last/h)^dim, Omega and alpha_B as they were
+        const PetscReal x1 = std::clamp((t_rhs_ - a[aTh]) * a[aDlnhDt], -0.2, 0.2);
+        lp_.Q(p, qH) = a[aH] * (1 + x1);
+        lp_.Q(p, qRho) = a[aRho] / IntPow(1 + x1, (int)par_.dim);
+        lp_.Q(p, qOmega) = a[aOmega];
+        lp_.Q(p, qAlphaB) = a[aAlphaB];
       } else {
         const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
         const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
@@ -204,6 +280,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
     PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+    if (compact) GatherActive(*active);
+    LocalParticles &L = compact ? lc_ : lp_;
     // Neighbour list and density; rebuild the list while some h outgrows it.
     PetscInt64 outgrown = 0;
     // A particle whose h outgrows its list is searched again at its larger reach, as often as it
@@ -212,22 +290,27 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscCall(PetscLogStagePush(ev.stage_neighbours));
       PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
       // A list serves the later passes (stages, steps, output) while the particles stay in its reach.
-      reused = pass == 0 && nl_valid_ && nl_.Track(lp_.nloc, lp_.S.data(), nvar, R);
-      if (!reused) PetscCall(BuildNeighbours());
+      reused = !compact && pass == 0 && nl_valid_ && nl_.Track(lp_.nloc, lp_.S.data(), nvar, R);
+      if (!reused) PetscCall(BuildNeighbours(L));
       PetscCall(PetscLogEventEnd(ev.neighbours, 0, 0, 0, 0));
       PetscCall(PetscLogStagePop());
       PetscCall(PetscLogStagePush(ev.stage_density));
       PetscCall(PetscLogEventBegin(ev.density, 0, 0, 0, 0));
-      PetscCall(DensityPass(par_, lay_, nl_, par_.skin, lp_, &dres));
+      PetscCall(DensityPass(par_, lay_, nl_, par_.skin, L, &dres));
       nh_iter_ += dres.n_sums;
-      nh_solve_ += lp_.nown;
+      nh_solve_ += L.nown;
       PetscCall(PetscLogEventEnd(ev.density, 0, 0, 0, 0));
       PetscCall(PetscLogStagePop());
       PetscInt64 loc = dres.n_outgrown;
       PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
       if (!outgrown) break;
       PetscCall(HDiverges(pass, outgrown));
-      PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));  // ghosts learn the grown h guesses
+      PetscCall(SyncGhostQ(compact));  // ghosts learn the grown h guesses
+    }
+    if (compact) {
+      CopyActive(true, 0);
+      lp_.curlv.resize(nown);
+      for (PetscInt c = 0; c < lc_.nown; ++c) lp_.curlv[perm_[c]] = lc_.curlv[c];
     }
     hmax = 0;
     for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
@@ -235,11 +318,12 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (valid) break;
     for (PetscInt p = 0; p < nown; ++p) {
       aux[p * kNaux + aH] = lp_.Q(p, qH);
-      if (!for_output) aux[p * kNaux + aTh] = t_rhs_;  // h is at t now
+      if (!for_output && is_active(p)) aux[p * kNaux + aTh] = t_rhs_;  // h is at t now
     }
     PetscCall(BuildHaloFrom(u, aux));
   }
-  // Equation of state and the viscosity parameter, then the ghosts get the density results.
+  // Equation of state and the viscosity parameter (every owned particle: an inactive one with the
+  // density of its last evaluation and its predicted u), then the ghosts get the density results.
   for (PetscInt p = 0; p < nown; ++p) {
     const PetscReal uu = lay_.iu >= 0 ? lp_.S[p * nvar + lay_.iu] : 0;
     EosPressure(par_, lp_.Q(p, qRho), uu, &lp_.Q(p, qP), &lp_.Q(p, qCs));
@@ -259,40 +343,60 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     for (PetscInt p = 0; p < lp_.nloc && ok; ++p) ok = lp_.Q(p, qH) <= nl_.Reach(p, par_.skin);
     if (!ok) {
       PetscCall(PetscLogEventBegin(ev.neighbours, 0, 0, 0, 0));
-      PetscCall(BuildNeighbours());
+      PetscCall(BuildNeighbours(lp_));
       PetscCall(PetscLogEventEnd(ev.neighbours, 0, 0, 0, 0));
     }
   }
   if (!for_output) {
-    for (PetscInt p = 0; p < nown; ++p) {
+    LocalParticles &L = compact ? lc_ : lp_;
+    const PetscInt nact = L.nown;
+    auto slot = [&](PetscInt c) { return compact ? perm_[c] : c; };  // owned slot of L's particle c
+    if (compact) CopyActive(false, 0, true);  // the fields and the ghosts' results into the active set
+    for (PetscInt c = 0; c < nact; ++c) {
+      const PetscInt p = slot(c);
       PetscReal *a = &aux[p * kNaux];
       a[aH] = lp_.Q(p, qH);
+      a[aRho] = lp_.Q(p, qRho);
+      a[aOmega] = lp_.Q(p, qOmega);
+      a[aAlphaB] = lp_.Q(p, qAlphaB);
       a[aDlnhDtPrev] = a[aDlnhDt];
       a[aThPrev] = a[aTh];
       a[aDlnhDt] = lp_.Q(p, qDivv) / par_.dim;
       a[aTh] = t_rhs_;
     }
-    divv_last_.resize(nown);
-    cs_last_.resize(nown);
-    h_last_.resize(nown);
-    for (PetscInt p = 0; p < nown; ++p) {
-      divv_last_[p] = lp_.Q(p, qDivv);
-      cs_last_[p] = lp_.Q(p, qCs);
-      h_last_[p] = lp_.Q(p, qH);
+    if (!compact) {
+      divv_last_.resize(nown);
+      cs_last_.resize(nown);
+      h_last_.resize(nown);
+      for (PetscInt p = 0; p < nown; ++p) {
+        divv_last_[p] = lp_.Q(p, qDivv);
+        cs_last_[p] = lp_.Q(p, qCs);
+        h_last_[p] = lp_.Q(p, qH);
+      }
     }
     PetscCall(PetscLogStagePush(ev.stage_force));
     PetscCall(PetscLogEventBegin(ev.force, 0, 0, 0, 0));
     ForceResult fres;
-    divB_last_.assign(nown, 0.0);
-    PetscCall(ForcePass(par_, lay_, nl_, lp_, rates, &fres, divB_last_.data()));
-    divB_valid_ = par_.mhd.on && par_.mhd.formulation == Formulation::B ? PETSC_TRUE : PETSC_FALSE;
-    ViscosityRates(par_, lay_, lp_, rates);
-    if (par_.mhd.on) PetscCall(MhdFormulation(par_).rates(par_, lay_, nl_, lp_, rates));
+    divB_last_.assign(nact, 0.0);
+    dt_each_.resize(nact);
+    // the active set's rates, scattered to their particles below (the others keep theirs)
+    if (compact) rates_c_.assign(nact * nvar, 0.0);
+    PetscReal *Lrates = compact ? rates_c_.data() : rates;
+    PetscCall(ForcePass(par_, lay_, nl_, L, Lrates, &fres, divB_last_.data(), dt_each_.data()));
+    divB_valid_ = !compact && par_.mhd.on && par_.mhd.formulation == Formulation::B ? PETSC_TRUE : PETSC_FALSE;
+    ViscosityRates(par_, lay_, L, Lrates);
+    if (par_.mhd.on) PetscCall(MhdFormulation(par_).rates(par_, lay_, nl_, L, Lrates));
     if (rs_.rhs_diffuse || rs_.rhs_heat) {
       PetscReal dt_eta;
-      PetscCall(OhmicRates(par_, lay_, nl_, lp_, rs_.rhs_diffuse, rs_.rhs_heat, rates, &dt_eta));
+      PetscCall(OhmicRates(par_, lay_, nl_, L, rs_.rhs_diffuse, rs_.rhs_heat, Lrates, &dt_eta));
       dt_eta_min_ = std::min(dt_eta_min_, dt_eta);
-      if (rs_.dt_limit) dt_stage_min_ = std::min(dt_stage_min_, dt_eta);
+      if (rs_.dt_limit) {
+        dt_stage_min_ = std::min(dt_stage_min_, dt_eta);
+        for (PetscInt c = 0; c < nact; ++c) {  // the explicit diffusive limit of each particle (OhmicRates' bound)
+          const PetscReal eta = L.Q(c, qEta), h = L.Q(c, qH);
+          if (eta > 0 && L.Q(c, qFlag) == 0) dt_each_[c] = std::min(dt_each_[c], par_.mhd.resist.cfl * h * h / eta);
+        }
+      }
     }
     if (ext_force_) {
       // Fixed boundary particles keep the motion the SPH rates give them.
@@ -308,10 +412,14 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       }
     }
     if (par_.kin.flow != KinematicFlow::None) KinematicRates(par_.kin, lay_, nown, rates);
+    if (compact)
+      for (PetscInt c = 0; c < nact; ++c) std::copy_n(&rates_c_[c * nvar], nvar, rates + perm_[c] * nvar);
+    // kinematic mode applies no accelerations: no force criterion
+    const bool kin = par_.kin.flow != KinematicFlow::None;
+    for (PetscInt c = 0; c < nact; ++c) aux[slot(c) * kNaux + aDtLim] = dt_each_[c];
     PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
     PetscCall(PetscLogStagePop());
-    // kinematic mode applies no accelerations: no force criterion
-    const PetscReal dt_force = par_.kin.flow == KinematicFlow::None ? fres.dt_force : PETSC_MAX_REAL;
+    const PetscReal dt_force = kin ? PETSC_MAX_REAL : fres.dt_force;
     dt_stage_min_ = std::min(dt_stage_min_, std::min(fres.dt_courant, dt_force));
   }
   PetscCall(flagf.Restore());
@@ -382,13 +490,19 @@ PetscErrorCode Rhs::MagneticFieldLocal() {
 
 PetscErrorCode Rhs::Compute(PetscReal t, Vec U, Vec F) {
   PetscFunctionBegin;
+  PetscCall(ComputeActive(t, U, F, nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Rhs::ComputeActive(PetscReal t, Vec U, Vec F, const std::vector<char> *active) {
+  PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(ev.rhs, 0, 0, 0, 0));
   t_rhs_ = t;
   VecArrayRead u;
   VecArray f;
   PetscCall(u.Get(U));
   PetscCall(f.Get(F));
-  PetscCall(PrepareLocal(u.data(), PETSC_FALSE, f.data()));
+  PetscCall(PrepareLocal(u.data(), PETSC_FALSE, f.data(), active));
   PetscCall(f.Restore());
   PetscCall(u.Restore());
   ++nrhs_;
@@ -433,6 +547,32 @@ PetscErrorCode Rhs::ComputeFresh(PetscReal t, Vec U, Vec F) {
     PetscCall(u.Restore());
   }
   PetscCall(Compute(t, U, F));
+  PetscFunctionReturn(0);
+}
+
+// Saitoh & Makino (2009) time-step limiter over the pairs of the last evaluation's list: for each
+// particle i it evaluated and each neighbour j, need_i >= k_j - gap and need_j >= k_i - gap (k: the
+// bin index of each owned particle, need: owned, raised in place; ghosts' bounds go to their owners).
+PetscErrorCode Rhs::NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, PetscReal *need_owned) {
+  PetscFunctionBegin;
+  const PetscInt nown = lp_.nown, nloc = lp_.nloc;
+  std::vector<PetscReal> k(nloc, 0.0);
+  std::vector<PetscInt> need(nloc, -1);
+  std::copy_n(k_owned, nown, k.begin());
+  PetscCall(halo_.Bcast(1, k.data(), -1));
+  const LocalParticles &L = last_compact_ ? lc_ : lp_;
+  auto full = [&](PetscInt c) { return last_compact_ ? perm_[c] : c; };
+  const PetscInt *nb = nl_.Data();
+  for (PetscInt c = 0; c < L.nown; ++c) {
+    const PetscInt i = full(c);
+    for (PetscInt m = nl_.Begin(c); m < nl_.End(c); ++m) {
+      const PetscInt j = full(nb[m]);
+      need[i] = std::max(need[i], (PetscInt)(k[j] - gap));
+      need[j] = std::max(need[j], (PetscInt)(k[i] - gap));
+    }
+  }
+  PetscCall(halo_.ReduceMax(need.data()));
+  for (PetscInt p = 0; p < nown; ++p) need_owned[p] = std::max(need_owned[p], (PetscReal)need[p]);
   PetscFunctionReturn(0);
 }
 

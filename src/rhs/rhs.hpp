@@ -31,6 +31,13 @@ class Rhs {
 
   // F(U) at time t into F (owned particles' rates, nvar each).
   PetscErrorCode Compute(PetscReal t, Vec U, Vec F);
+  // F(U) at time t for the owned particles marked in active only (individual time steps): the
+  // others keep their rates in F and act on the marked ones with their state in U and the h and
+  // density of their last evaluation (aux). Each evaluated particle's own step limit goes to aux.
+  PetscErrorCode ComputeActive(PetscReal t, Vec U, Vec F, const std::vector<char> *active);
+  // Saitoh & Makino (2009) limiter over the pairs of the last evaluation: need_i >= k_j - gap and
+  // need_j >= k_i - gap for each particle i it evaluated and each neighbour j (k, need: owned).
+  PetscErrorCode NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, PetscReal *need_owned);
   // The same with the halo first rebuilt from U (a caller's state that the halo may not cover).
   PetscErrorCode ComputeFresh(PetscReal t, Vec U, Vec F);
   // Density pass and field at U only (no rates; h guesses kept), for output and diagnostics.
@@ -84,11 +91,14 @@ class Rhs {
   PetscReal Excursion(const PetscReal *s, PetscInt n) const;
 
  private:
-  PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates);
+  PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active = nullptr);
+  void GatherActive(const std::vector<char> &active);
+  void CopyActive(bool to_lp, PetscInt first, bool fields = false);
+  PetscErrorCode SyncGhostQ(bool compact);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite);
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
-  PetscErrorCode BuildNeighbours();
+  PetscErrorCode BuildNeighbours(const LocalParticles &L);
   PetscErrorCode MagneticFieldLocal();
 
   Model &m_;
@@ -104,6 +114,12 @@ class Rhs {
   PetscInt64 prep_id_ = -1;              // Vec (id, state) that lp_ was last prepared at by PrepareAt
   PetscObjectState prep_state_ = -1;
   LocalParticles lp_;
+  // Individual time steps: the active set (active owned particles first, then every other slot
+  // of lp_), perm_[c] the lp_ slot of its slot c, its rates and each particle's own step limit.
+  LocalParticles lc_;
+  std::vector<PetscInt> perm_;
+  std::vector<PetscReal> rates_c_, dt_each_;
+  bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)
   std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
   std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;

@@ -28,7 +28,7 @@ inline PetscReal SubtractWeight(const MhdParams &mp, PetscReal P, PetscReal B2) 
 // sums per particle go into Acc, and the rates are formed from them once every pair is done.
 template <class K, bool MHD, bool INDUCTION>
 PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                          PetscReal *rates, ForceResult *res, PetscReal *divBout) {
+                          PetscReal *rates, ForceResult *res, PetscReal *divBout, PetscReal *dt_each) {
   PetscFunctionBegin;
   const int dim = (int)par.dim;
   const PetscReal sigma = K::sigma(dim), R2 = K::radius * K::radius;
@@ -212,6 +212,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     for (PetscInt k = 0; k < nvar; ++k) Fi[k] = 0;
     if (lp.Q(i, qFlag) != 0) {  // boundary particle: moves with its fixed velocity, nothing else changes
       for (int d = 0; d < dim; ++d) Fi[lay.ix + d] = lp.X(i)[3 + d];
+      if (dt_each) dt_each[i] = PETSC_MAX_REAL;
       continue;
     }
     const Acc &s = acc[i];
@@ -259,9 +260,12 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       }
     }
     if (adiabatic) Fi[iu] = du;
-    r.dt_courant = std::min(r.dt_courant, par.cfl * hi / vsigmax);
+    const PetscReal dtc = par.cfl * hi / vsigmax;
     const PetscReal amag = std::sqrt(Fi[lay.iv] * Fi[lay.iv] + Fi[lay.iv + 1] * Fi[lay.iv + 1] + Fi[lay.iv + 2] * Fi[lay.iv + 2]);
-    if (amag > 0) r.dt_force = std::min(r.dt_force, par.cforce * std::sqrt(hi / amag));
+    const PetscReal dtf = amag > 0 ? par.cforce * std::sqrt(hi / amag) : PETSC_MAX_REAL;
+    r.dt_courant = std::min(r.dt_courant, dtc);
+    r.dt_force = std::min(r.dt_force, dtf);
+    if (dt_each) dt_each[i] = std::min(dtc, dtf);
   }
   *res = r;
   PetscFunctionReturn(0);
@@ -270,14 +274,14 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
 }  // namespace
 
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                         PetscReal *rates, ForceResult *res, PetscReal *divB) {
+                         PetscReal *rates, ForceResult *res, PetscReal *divB, PetscReal *dt_each) {
   PetscFunctionBegin;
   if (par.mhd.on && par.mhd.formulation == Formulation::B) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res, divB); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res, divB, dt_each); }));
   } else if (par.mhd.on) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res, nullptr); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res, nullptr, dt_each); }));
   } else {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res, nullptr); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res, nullptr, dt_each); }));
   }
   PetscFunctionReturn(0);
 }

@@ -16,8 +16,9 @@ struct ForceResult {
 
 // rates: nown * nvar, d/dt of every slot of the packed state of owned particles.
 // divB (nown, may be null): div B_i of the induction equation (-mhd_formulation b only), kept
-// for the diagnostics of the evaluation.
+// for the diagnostics of the evaluation. dt_each (nown, may be null): each particle's own
+// min(cfl h_i / v_sig,i, cforce sqrt(h_i / |a_i|)) (individual time steps).
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                         PetscReal *rates, ForceResult *res, PetscReal *divB = nullptr);
+                         PetscReal *rates, ForceResult *res, PetscReal *divB = nullptr, PetscReal *dt_each = nullptr);
 
 }  // namespace spmhd

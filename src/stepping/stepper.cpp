@@ -51,7 +51,32 @@ PetscErrorCode Stepper::SetFromOptions(PetscBool help) {
   PetscCall(PetscObjectTypeCompare((PetscObject)ts_, TSLEAPFROG, &leapfrog));
   PetscCheck(!leapfrog || par_.kin.flow == KinematicFlow::None, m_.comm, PETSC_ERR_ARG_INCOMP,
              "-kinematic_flow needs a TS that integrates dx/dt from the RHS (-ts_type leapfrog drifts with the state velocity)");
-  rhs_.SetHaloSteps(m_.ctl.migrate_margin > 0 ? 2 : 1);
+  {
+    PetscBool individual = PETSC_FALSE, limiter = PETSC_TRUE, set_dt = PETSC_FALSE, set_lim = PETSC_FALSE;
+    dt_max_ = 0;
+    PetscOptionsBegin(m_.comm, m_.Prefix(), "Individual time steps (-ts_type leapfrog)", "TS");
+    PetscCall(PetscOptionsBool("-ts_leapfrog_individual", "Individual power-of-two time-step bins, kick-drift-kick (Price et al. 2018, sec. 2.3.4)", "",
+                               individual, &individual, nullptr));
+    PetscCall(PetscOptionsReal("-ts_leapfrog_dt_max", "Step of bin 0, the block length (0: -output_dt, or the run's length)", "", dt_max_, &dt_max_, &set_dt));
+    PetscCall(PetscOptionsBool("-ts_leapfrog_limiter", "Saitoh & Makino (2009) limiter: neighbours' steps within a factor 4, woken at once", "", limiter,
+                               &limiter, &set_lim));
+    PetscOptionsEnd();
+    blk_.reset();
+    if (individual && !help) {
+      PetscCheck(leapfrog, m_.comm, PETSC_ERR_ARG_INCOMP, "-ts_leapfrog_individual needs -ts_type leapfrog");
+      PetscCheck(m_.ctl.integrator == "ts", m_.comm, PETSC_ERR_ARG_INCOMP, "-ts_leapfrog_individual needs -integrator ts -ts_type leapfrog");
+      PetscCheck(par_.av_switch != AvSwitch::CD10, m_.comm, PETSC_ERR_SUP,
+                 "-ts_leapfrog_individual with -av_switch cd10 is not supported (its switch update is per global step); use mm97 or none");
+      PetscCheck(!par_.mhd.on || par_.mhd.formulation == Formulation::B, m_.comm, PETSC_ERR_SUP,
+                 "-ts_leapfrog_individual with -mhd_formulation %s is not supported (its field pass runs over every particle); use -mhd_formulation b",
+                 par_.mhd.formulation == Formulation::VectorPotential ? "vector_potential" : "euler_potentials");
+      PetscCheck(dt_max_ >= 0, m_.comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_leapfrog_dt_max %g must be positive (0: -output_dt)", (double)dt_max_);
+      blk_ = std::make_unique<BlockLeapfrog>(m_, rhs_, limiter);
+    }
+    PetscCheck(individual || help || (!set_dt && !set_lim), m_.comm, PETSC_ERR_ARG_INCOMP,
+               "-ts_leapfrog_dt_max and -ts_leapfrog_limiter need -ts_leapfrog_individual");
+  }
+  rhs_.SetHaloSteps(blk_ ? 4 : m_.ctl.migrate_margin > 0 ? 2 : 1);
   ark_.reset();
   if (m_.ctl.integrator == "arkode" || help) {
     ark_ = std::make_unique<ArkodeIntegrator>(&rhs_, &resist_);
@@ -59,7 +84,14 @@ PetscErrorCode Stepper::SetFromOptions(PetscBool help) {
     if (m_.ctl.integrator != "arkode") ark_.reset();
   }
   PetscCall(ChooseResistScheme());
+  PetscCheck(!blk_ || !(resist_.Scheme().split || resist_.Scheme().imex), m_.comm, PETSC_ERR_SUP,
+             "-ts_leapfrog_individual with -mhd_eta_implicit is not supported (the implicit Ohmic solve takes every particle at one time); use the explicit Ohmic term");
   PetscFunctionReturn(0);
+}
+
+PetscReal Stepper::DtMax() const {
+  if (dt_max_ > 0) return dt_max_;
+  return m_.ctl.output_dt > 0 ? m_.ctl.output_dt : m_.ctl.t_final - time_;
 }
 
 PetscErrorCode Stepper::ChooseResistScheme() {
@@ -127,6 +159,11 @@ PetscErrorCode Stepper::Start() {
   PetscCall(Rv.Destroy());
   PetscCall(U.Destroy());
   PetscCall(CollectStageLimit());
+  if (blk_) {
+    PetscCall(blk_->StartBins(DtMax()));
+    dt_next_ = DtMax();
+    rhs_.SetStepHint(blk_->FinestStep());
+  }
   started_ = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
@@ -143,6 +180,7 @@ PetscErrorCode Stepper::Advance(PetscReal dt) {
 PetscErrorCode Stepper::Step(PetscReal dt) {
   PetscFunctionBegin;
   if (ark_) PetscCall(StepArkode(dt, time_ + dt));
+  else if (blk_) PetscCall(StepBlock(dt));
   else PetscCall(StepTS(dt));
   dt = dt_last_;
   if (resist_.Scheme().split) PetscCall(resist_.Substep(dt));
@@ -214,6 +252,19 @@ PetscErrorCode Stepper::StepTS(PetscReal dt) {
   PetscCall(CollectStageLimit());
   dt_last_ = dt;
   ++step_;
+  PetscFunctionReturn(0);
+}
+
+// One block of individual time steps: every particle synchronised at time_ + dt.
+PetscErrorCode Stepper::StepBlock(PetscReal dt) {
+  PetscFunctionBegin;
+  rhs_.ResetStageLimit();
+  PetscCall(blk_->Block(time_, dt));
+  time_ += dt;
+  dt_last_ = dt;
+  ++step_;
+  dt_next_ = DtMax();
+  rhs_.SetStepHint(blk_->FinestStep());
   PetscFunctionReturn(0);
 }
 

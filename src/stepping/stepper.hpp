@@ -10,6 +10,7 @@
 
 #include "core/model.hpp"
 #include "integrators/arkode.hpp"
+#include "integrators/block_leapfrog.hpp"
 #include "resistivity/implicit.hpp"
 #include "rhs/rhs.hpp"
 
@@ -48,6 +49,7 @@ class Stepper {
 
   TS Ts() const { return ts_; }
   ArkodeIntegrator *Arkode() const { return ark_.get(); }
+  const BlockLeapfrog *Blocks() const { return blk_.get(); }  // null unless -ts_leapfrog_individual
   PetscReal Time() const { return time_; }
   PetscInt Step() const { return step_; }
   PetscReal TimeStep() const { return dt_next_; }  // limit from the last step's RHS evaluations
@@ -57,6 +59,8 @@ class Stepper {
   PetscErrorCode AttachTS();  // the RHS function on ts_, no step or time limit (the loop stops)
   PetscErrorCode StepTS(PetscReal dt);
   PetscErrorCode StepArkode(PetscReal dt, PetscReal t_stop);
+  PetscErrorCode StepBlock(PetscReal dt);
+  PetscReal DtMax() const;  // the block of -ts_leapfrog_individual
   PetscErrorCode PostStep(PetscReal dt);
   PetscErrorCode CollectStageLimit();
   PetscErrorCode LeftRegion(PetscBool *left);
@@ -69,6 +73,8 @@ class Stepper {
   ResistIntegration &resist_;
   TS ts_ = nullptr;
   std::unique_ptr<ArkodeIntegrator> ark_;
+  std::unique_ptr<BlockLeapfrog> blk_;
+  PetscReal dt_max_ = 0;  // -ts_leapfrog_dt_max (0: -output_dt, or the run's length)
   PetscReal time_ = 0, dt_next_ = 0, dt_last_ = 0;
   PetscInt step_ = 0;
   PetscInt64 nmigrate_ = 0;

@@ -1,0 +1,244 @@
+#include "integrators/block_leapfrog.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/guards.hpp"
+
+namespace spmhd {
+
+namespace {
+
+// The bin of a particle allowed a step dt_lim in a block of length dt: the smallest k >= 0 with
+// dt/2^k <= dt_lim (a relative 1e-12 to spare a step that is one already); kTickBits + 1 when
+// even the finest bin is too long.
+int BinFor(PetscReal dt_lim, PetscReal dt) {
+  int k = 0;
+  PetscReal s = dt;
+  while (s > dt_lim * (1 + 1e-12) && k <= BlockLeapfrog::kTickBits) {
+    s *= 0.5;
+    ++k;
+  }
+  return k;
+}
+
+}  // namespace
+
+// need_p = max over the neighbour pairs of the last evaluation of k_j - 2 (a factor 4 in step).
+PetscErrorCode BlockLeapfrog::Limit(const std::vector<PetscInt> &k, std::vector<PetscReal> *need) {
+  PetscFunctionBegin;
+  std::vector<PetscReal> kr(k.begin(), k.end());
+  need->assign(k.size(), -1.0);
+  PetscCall(rhs_.NeighbourBinBound(kr.data(), 2.0, need->data()));
+  PetscFunctionReturn(0);
+}
+
+// The run starts with every particle in the finest bin that some particle's limit needs; each
+// climbs one level per synchronisation of the coarser bin (Block) towards its own. Started in
+// their own bins, the neighbours of a hot spot take steps at their own limit from the first step
+// on, and the total energy of options/sedov.opts changes by 1.6e-2 instead of 4.8e-3 (-nx 32,
+// -sph_cfl 0.3, 2 ranks).
+PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
+  PetscFunctionBegin;
+  PetscInt n, kfine = 0;
+  PetscCall(m_.store.LocalSize(&n));
+  SwarmField<PetscReal> aux;
+  PetscCall(aux.Get(m_.store.swarm, fields::kAux));
+  for (PetscInt p = 0; p < n; ++p) kfine = std::max<PetscInt>(kfine, BinFor(aux.data()[p * kNaux + aDtLim], dt_max));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kfine, 1, MPIU_INT, MPI_MAX, m_.comm));
+  dt_finest_ = std::ldexp(dt_max, -(int)kfine);
+  for (PetscInt p = 0; p < n; ++p) aux.data()[p * kNaux + aDtBin] = dt_finest_;
+  PetscCall(aux.Restore());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
+  PetscFunctionBegin;
+  const StateLayout &lay = m_.lay;
+  const PetscInt nv = lay.nvar, ix = lay.ix, iv = lay.iv, dim = m_.par.dim;
+  const PetscInt64 T = (PetscInt64)1 << kTickBits;
+  const PetscReal unit = dt / (PetscReal)T;
+  PetscInt n;
+  PetscCall(m_.store.LocalSize(&n));
+  std::vector<PetscInt> k(n);
+  std::vector<PetscInt64> t0(n, 0), len(n);
+  {
+    SwarmField<PetscReal> aux;
+    PetscCall(aux.Get(m_.store.swarm, fields::kAux));
+    const PetscReal *a = aux.data();
+    PetscInt bad = -1;
+    for (PetscInt p = 0; p < n; ++p) {
+      // the bin's step the last block left (or, from a global-step snapshot, the particle's own limit)
+      const PetscReal dtb = a[p * kNaux + aDtBin] > 0 ? a[p * kNaux + aDtBin] : a[p * kNaux + aDtLim];
+      if (!(dtb > 0)) bad = p;
+      k[p] = BinFor(dtb, dt);
+      if (k[p] > kTickBits) bad = p;
+      len[p] = T >> std::min<PetscInt>(k[p], kTickBits);
+    }
+    PetscCall(aux.Restore());
+    PetscInt anybad = bad >= 0 ? 1 : 0;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &anybad, 1, MPIU_INT, MPI_MAX, m_.comm));
+    PetscCheck(!anybad, m_.comm, PETSC_ERR_FP,
+               "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g (or the restart snapshot holds no step limits)",
+               kTickBits, (double)std::ldexp(dt, -kTickBits), (double)t_block);
+  }
+  SwarmFieldVec U, F;
+  PetscCall(U.Create(m_.store.swarm, fields::kState));
+  PetscCall(F.Create(m_.store.swarm, fields::kRate));
+  std::vector<PetscReal> yh(n * nv);  // the state after the opening kick of each particle's step (velocities: v_half)
+  std::vector<char> active(n, 0);
+  auto kick = [&](PetscInt p, PetscReal *y, const PetscReal *f, PetscReal half) {  // non-position slots
+    for (PetscInt c = 0; c < nv; ++c)
+      if (c < ix || c >= ix + 3) yh[p * nv + c] = y[p * nv + c] + half * f[p * nv + c];
+  };
+  {
+    VecArray ya, fa;
+    PetscCall(ya.Get(U));
+    PetscCall(fa.Get(F));
+    for (PetscInt p = 0; p < n; ++p) kick(p, ya.data(), fa.data(), 0.5 * (PetscReal)len[p] * unit);
+    PetscCall(fa.Restore());
+    PetscCall(ya.Restore());
+  }
+  if ((PetscInt)per_bin_.size() < kTickBits + 1) per_bin_.assign(kTickBits + 1, 0);
+  PetscInt kmax = 0;
+  for (PetscInt p = 0; p < n; ++p) kmax = std::max(kmax, k[p]);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));
+  PetscInt kmax_block = kmax;
+  PetscInt64 tick = 0;
+  while (tick < T) {
+    PetscInt64 tnext = T;
+    for (PetscInt p = 0; p < n; ++p) tnext = std::min(tnext, t0[p] + len[p]);
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &tnext, 1, MPIU_INT64, MPI_MIN, m_.comm));
+    const PetscReal dtau = (PetscReal)(tnext - tick) * unit;
+    PetscInt64 nact = 0;
+    {
+      VecArray ya, fa;
+      PetscCall(ya.Get(U));
+      PetscCall(fa.Get(F));
+      PetscReal *y = ya.data();
+      const PetscReal *f = fa.data();
+      for (PetscInt p = 0; p < n; ++p) {
+        PetscReal *s = y + p * nv;
+        const PetscReal *h = yh.data() + p * nv, *fp = f + p * nv;
+        for (PetscInt d = 0; d < dim; ++d) s[ix + d] += dtau * h[iv + d];  // drift with v_half
+        // predicted to tnext: y_half + (t - t_i - dt_i/2) F_i (the closing-kick predictor at the step's end)
+        const PetscReal w = 0.5 * (PetscReal)(2 * (tnext - t0[p]) - len[p]) * unit;
+        for (PetscInt c = 0; c < nv; ++c)
+          if (c < ix || c >= ix + 3) s[c] = h[c] + w * fp[c];
+        active[p] = t0[p] + len[p] == tnext ? 1 : 0;
+        nact += active[p];
+        if (active[p]) ++per_bin_[k[p]];
+      }
+      PetscCall(fa.Restore());
+      PetscCall(ya.Restore());
+    }
+    PetscCall(rhs_.ComputeActive(t_block + (PetscReal)tnext * unit, U, F, &active));
+    ++nsub_;
+    nevals_ += nact;
+    tick = tnext;
+    // closing kick of the evaluated particles and their new bins
+    std::vector<PetscReal> dtlim(n, 0.0);
+    {
+      SwarmField<PetscReal> aux;
+      PetscCall(aux.Get(m_.store.swarm, fields::kAux));
+      for (PetscInt p = 0; p < n; ++p) dtlim[p] = aux.data()[p * kNaux + aDtLim];
+      PetscCall(aux.Restore());
+    }
+    {
+      VecArray ya, fa;
+      PetscCall(ya.Get(U));
+      PetscCall(fa.Get(F));
+      PetscReal *y = ya.data();
+      const PetscReal *f = fa.data();
+      PetscInt bad = 0;
+      for (PetscInt p = 0; p < n; ++p) {
+        if (!active[p]) continue;
+        for (PetscInt c = 0; c < nv; ++c)
+          if (c < ix || c >= ix + 3) y[p * nv + c] = yh[p * nv + c] + 0.5 * (PetscReal)len[p] * unit * f[p * nv + c];
+        const int kn = BinFor(dtlim[p], dt);
+        if (kn > kTickBits) bad = 1;
+        if (kn > k[p]) k[p] = kn;  // down at once
+        else if (kn < k[p] && tick % (T >> (k[p] - 1)) == 0) --k[p];  // up one level where the coarser bin is synchronised
+      }
+      PetscCall(fa.Restore());
+      PetscCall(ya.Restore());
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPIU_INT, MPI_MAX, m_.comm));
+      PetscCheck(!bad, m_.comm, PETSC_ERR_FP, "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g", kTickBits,
+                 (double)std::ldexp(dt, -kTickBits), (double)(t_block + (PetscReal)tick * unit));
+    }
+    std::vector<PetscReal> need;
+    if (limiter_) PetscCall(Limit(k, &need));
+    {
+      VecArray ya, fa;
+      PetscCall(ya.Get(U));
+      PetscCall(fa.Get(F));
+      PetscReal *y = ya.data();
+      const PetscReal *f = fa.data();
+      for (PetscInt p = 0; p < n; ++p) {
+        if (limiter_ && need[p] > k[p]) {
+          const PetscInt kneed = std::min<PetscInt>((PetscInt)need[p], kTickBits);
+          if (!active[p]) {
+            // Woken (Durier & Dalla Vecchia 2012): its step ends now, at tick, with its last rates
+            // F_i held over [t_i, tick] (the predicted state, and the positions of that constant
+            // acceleration), and a new step starts to the next tick te of bin kneed, opening with
+            // the same rates; te closes it with new ones.
+            const PetscInt64 d = T >> kneed, te = (tick / d + 1) * d;
+            if (te < t0[p] + len[p]) {
+              const PetscReal *fp = f + p * nv;
+              PetscReal *sp = y + p * nv;
+              const PetscReal dtw = (PetscReal)(tick - t0[p]) * unit;  // the step so far
+              for (PetscInt dd = 0; dd < dim; ++dd) sp[ix + dd] -= dtw * 0.5 * ((PetscReal)len[p] * unit - dtw) * fp[iv + dd];
+              t0[p] = tick;
+              len[p] = te - tick;
+              kick(p, y, f, 0.5 * (PetscReal)len[p] * unit);
+              ++nwoken_;
+            }
+          }
+          k[p] = kneed;
+        }
+        if (active[p] && tick < T) {  // the opening kick of the next step
+          t0[p] = tick;
+          len[p] = T >> k[p];
+          kick(p, y, f, 0.5 * (PetscReal)len[p] * unit);
+        }
+      }
+      PetscCall(fa.Restore());
+      PetscCall(ya.Restore());
+    }
+    kmax = 0;
+    for (PetscInt p = 0; p < n; ++p) kmax = std::max(kmax, k[p]);
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));
+    kmax_block = std::max(kmax_block, kmax);
+    rhs_.SetStepHint(std::ldexp(dt, -(int)kmax));
+  }
+  PetscCall(F.Destroy());
+  PetscCall(U.Destroy());
+  ++nblocks_;
+  nglobal_ += (PetscInt64)n << kmax_block;
+  SwarmField<PetscReal> aux;
+  PetscCall(aux.Get(m_.store.swarm, fields::kAux));
+  for (PetscInt p = 0; p < n; ++p) aux.data()[p * kNaux + aDtBin] = std::ldexp(dt, -(int)k[p]);
+  PetscCall(aux.Restore());
+  dt_finest_ = std::ldexp(dt, -(int)kmax);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode BlockLeapfrog::PrintStats(MPI_Comm comm) const {
+  PetscFunctionBegin;
+  PetscInt64 loc[4] = {nevals_, nglobal_, nwoken_, 0}, glob[4];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_INT64, MPI_SUM, comm));
+  std::vector<PetscInt64> bins(per_bin_);
+  bins.resize(kTickBits + 1, 0);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, bins.data(), kTickBits + 1, MPIU_INT64, MPI_SUM, comm));
+  PetscCall(PetscPrintf(comm,
+                        "individual time steps: %" PetscInt64_FMT " substeps in %" PetscInt64_FMT " blocks, %" PetscInt64_FMT
+                        " particle evaluations (a global step at each block's finest bin: %" PetscInt64_FMT ", %.2f times more), %" PetscInt64_FMT " particles woken by the limiter\n",
+                        nsub_, nblocks_, glob[0], glob[1], glob[0] > 0 ? (double)glob[1] / (double)glob[0] : 0.0, glob[2]));
+  PetscCall(PetscPrintf(comm, "particle steps per bin (k: dt_max/2^k):"));
+  for (int b = 0; b <= kTickBits; ++b)
+    if (bins[b]) PetscCall(PetscPrintf(comm, " %d:%" PetscInt64_FMT, b, bins[b]));
+  PetscCall(PetscPrintf(comm, "\n"));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace spmhd
