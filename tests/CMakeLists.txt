@@ -58,9 +58,14 @@ foreach(t lattice_density ranks sod sod_switches conservation restart bad_input 
   set_tests_properties(case.${t} PROPERTIES TIMEOUT 1200)
 endforeach()
 set_tests_properties(case.ranks case.mhd_ranks case.potentials_ranks PROPERTIES PROCESSORS 4)
-# Sedov-Taylor blast against the exact solution (tests/cases/sedov.sh): shock radius, L1, energy.
+# Sedov-Taylor blast against the exact solution (tests/cases/sedov.sh): shock radius, L1, energy,
+# individual against global time steps, without the limiter.
 add_test(NAME case.sedov COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cases/sedov.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(case.sedov PROPERTIES PROCESSORS 2 TIMEOUT 600)
+# Individual time steps (tests/cases/individual_steps.sh): 1, 2 and 4 ranks, restart, the 3D MHD
+# blast against global steps with each cleaning, refusals.
+add_test(NAME case.individual_steps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cases/individual_steps.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(case.individual_steps PROPERTIES PROCESSORS 4 TIMEOUT 600)
 # Case scripts of their own: the vector potential's Orszag-Tang against the B formulation and its energy budget,
 # the 3D Alfven wave's convergence order.
 foreach(t vp_orszag_tang vp_energy alfven_3d)

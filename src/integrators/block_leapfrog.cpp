@@ -22,6 +22,19 @@ int BinFor(PetscReal dt_lim, PetscReal dt) {
   return k;
 }
 
+// fn(y, F) on the arrays of the state and rate Vecs (the loops of a substep).
+template <class Fn>
+PetscErrorCode WithState(Vec U, Vec F, Fn fn) {
+  PetscFunctionBegin;
+  VecArray ya, fa;
+  PetscCall(ya.Get(U));
+  PetscCall(fa.Get(F));
+  fn(ya.data(), (const PetscReal *)fa.data());
+  PetscCall(fa.Restore());
+  PetscCall(ya.Restore());
+  PetscFunctionReturn(0);
+}
+
 }  // namespace
 
 // need_p = max over the neighbour pairs of the last evaluation of k_j - 2 (a factor 4 in step).
@@ -49,6 +62,23 @@ PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
   dt_finest_ = std::ldexp(dt_max, -(int)kfine);
   for (PetscInt p = 0; p < n; ++p) aux.data()[p * kNaux + aDtBin] = dt_finest_;
   PetscCall(aux.Restore());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode BlockLeapfrog::ResumeBins() {
+  PetscFunctionBegin;
+  PetscInt n;
+  PetscCall(m_.store.LocalSize(&n));
+  SwarmField<PetscReal> aux;
+  PetscCall(aux.Get(m_.store.swarm, fields::kAux));
+  PetscReal finest = PETSC_MAX_REAL;
+  for (PetscInt p = 0; p < n; ++p) {
+    const PetscReal *a = aux.data() + p * kNaux;
+    finest = std::min(finest, a[aDtBin] > 0 ? a[aDtBin] : a[aDtLim]);
+  }
+  PetscCall(aux.Restore());
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &finest, 1, MPIU_REAL, MPI_MIN, m_.comm));
+  dt_finest_ = finest;
   PetscFunctionReturn(0);
 }
 
@@ -91,14 +121,9 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     for (PetscInt c = 0; c < nv; ++c)
       if (c < ix || c >= ix + 3) yh[p * nv + c] = y[p * nv + c] + half * f[p * nv + c];
   };
-  {
-    VecArray ya, fa;
-    PetscCall(ya.Get(U));
-    PetscCall(fa.Get(F));
-    for (PetscInt p = 0; p < n; ++p) kick(p, ya.data(), fa.data(), 0.5 * (PetscReal)len[p] * unit);
-    PetscCall(fa.Restore());
-    PetscCall(ya.Restore());
-  }
+  PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
+    for (PetscInt p = 0; p < n; ++p) kick(p, y, f, 0.5 * (PetscReal)len[p] * unit);
+  }));
   if ((PetscInt)per_bin_.size() < kTickBits + 1) per_bin_.assign(kTickBits + 1, 0);
   PetscInt kmax = 0;
   for (PetscInt p = 0; p < n; ++p) kmax = std::max(kmax, k[p]);
@@ -111,12 +136,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &tnext, 1, MPIU_INT64, MPI_MIN, m_.comm));
     const PetscReal dtau = (PetscReal)(tnext - tick) * unit;
     PetscInt64 nact = 0;
-    {
-      VecArray ya, fa;
-      PetscCall(ya.Get(U));
-      PetscCall(fa.Get(F));
-      PetscReal *y = ya.data();
-      const PetscReal *f = fa.data();
+    PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         PetscReal *s = y + p * nv;
         const PetscReal *h = yh.data() + p * nv, *fp = f + p * nv;
@@ -129,9 +149,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
         nact += active[p];
         if (active[p]) ++per_bin_[k[p]];
       }
-      PetscCall(fa.Restore());
-      PetscCall(ya.Restore());
-    }
+    }));
     PetscCall(rhs_.ComputeActive(t_block + (PetscReal)tnext * unit, U, F, &active));
     ++nsub_;
     nevals_ += nact;
@@ -144,13 +162,8 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
       for (PetscInt p = 0; p < n; ++p) dtlim[p] = aux.data()[p * kNaux + aDtLim];
       PetscCall(aux.Restore());
     }
-    {
-      VecArray ya, fa;
-      PetscCall(ya.Get(U));
-      PetscCall(fa.Get(F));
-      PetscReal *y = ya.data();
-      const PetscReal *f = fa.data();
-      PetscInt bad = 0;
+    PetscInt bad = 0;
+    PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         if (!active[p]) continue;
         for (PetscInt c = 0; c < nv; ++c)
@@ -160,20 +173,13 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
         if (kn > k[p]) k[p] = kn;  // down at once
         else if (kn < k[p] && tick % (T >> (k[p] - 1)) == 0) --k[p];  // up one level where the coarser bin is synchronised
       }
-      PetscCall(fa.Restore());
-      PetscCall(ya.Restore());
-      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPIU_INT, MPI_MAX, m_.comm));
-      PetscCheck(!bad, m_.comm, PETSC_ERR_FP, "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g", kTickBits,
-                 (double)std::ldexp(dt, -kTickBits), (double)(t_block + (PetscReal)tick * unit));
-    }
+    }));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPIU_INT, MPI_MAX, m_.comm));
+    PetscCheck(!bad, m_.comm, PETSC_ERR_FP, "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g", kTickBits,
+               (double)std::ldexp(dt, -kTickBits), (double)(t_block + (PetscReal)tick * unit));
     std::vector<PetscReal> need;
     if (limiter_) PetscCall(Limit(k, &need));
-    {
-      VecArray ya, fa;
-      PetscCall(ya.Get(U));
-      PetscCall(fa.Get(F));
-      PetscReal *y = ya.data();
-      const PetscReal *f = fa.data();
+    PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         if (limiter_ && need[p] > k[p]) {
           const PetscInt kneed = std::min<PetscInt>((PetscInt)need[p], kTickBits);
@@ -202,9 +208,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
           kick(p, y, f, 0.5 * (PetscReal)len[p] * unit);
         }
       }
-      PetscCall(fa.Restore());
-      PetscCall(ya.Restore());
-    }
+    }));
     kmax = 0;
     for (PetscInt p = 0; p < n; ++p) kmax = std::max(kmax, k[p]);
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));

@@ -31,6 +31,9 @@ class BlockLeapfrog {
   // After the first evaluation of the run: every particle in the finest bin that some particle's
   // limit needs, stored as its step in aux[aDtBin].
   PetscErrorCode StartBins(PetscReal dt_max);
+  // After a restart: the finest step of the bins in aux[aDtBin] (or of the limits in aux[aDtLim]
+  // of a global-step snapshot).
+  PetscErrorCode ResumeBins();
   // One block of length dt from time t: on return every particle is synchronised at t + dt with
   // its rates F(t + dt) in the swarm field "rate" and its next bin in aux[aDtBin].
   PetscErrorCode Block(PetscReal t, PetscReal dt);

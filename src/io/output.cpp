@@ -570,7 +570,7 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   std::copy(rate->begin(), rate->end(), rt.data() + (n - sd.nlocal) * lay_.nvar);
   PetscCall(rt.Restore());
   PetscCall(st_.Migrate());
-  st_.Resume(sd.meta.time, sd.meta.step, R("dt_next"));
+  PetscCall(st_.Resume(sd.meta.time, sd.meta.step, R("dt_next")));
   next_output_ = R("next_output");
   output_index_ = (PetscInt)I("output_index");
   PetscFunctionReturn(0);

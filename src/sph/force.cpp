@@ -218,7 +218,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     const Acc &s = acc[i];
     const PetscReal *vi = lp.X(i) + 3;
     const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP);
-    PetscReal vsigmax = s.vsig, du = s.du;
+    PetscReal vsigmax = s.vsig, du = s.du, vsig_own = s.vsig;  // vsig_own: without c_h when nothing is cleaned
     for (int d = 0; d < 3; ++d) {
       // Inactive axes: positions stay at 0 while v and B keep 3 components (2.5D MHD); the
       // hydro force has no component there, the magnetic tension may.
@@ -231,6 +231,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       if (fsub > 0)
         for (int d = 0; d < 3; ++d) Fi[lay.iv + d] -= fsub * Bi[d] * s.sdiv;
       vsigmax = std::max(vsigmax, ch);
+      if (cleaning) vsig_own = vsigmax;
     }
     if constexpr (INDUCTION) {
       const PetscReal *Bi = lp.Bv(i);
@@ -260,12 +261,14 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       }
     }
     if (adiabatic) Fi[iu] = du;
-    const PetscReal dtc = par.cfl * hi / vsigmax;
+    // (The global step keeps c_h in its Courant limit even without cleaning, as the step always had;
+    // a particle's own step has it only when psi carries the cleaning waves.)
+    const PetscReal dtc = par.cfl * hi / vsigmax, dtc_own = par.cfl * hi / vsig_own;
     const PetscReal amag = std::sqrt(Fi[lay.iv] * Fi[lay.iv] + Fi[lay.iv + 1] * Fi[lay.iv + 1] + Fi[lay.iv + 2] * Fi[lay.iv + 2]);
     const PetscReal dtf = amag > 0 ? par.cforce * std::sqrt(hi / amag) : PETSC_MAX_REAL;
     r.dt_courant = std::min(r.dt_courant, dtc);
     r.dt_force = std::min(r.dt_force, dtf);
-    if (dt_each) dt_each[i] = std::min(dtc, dtf);
+    if (dt_each) dt_each[i] = std::min(dtc_own, dtf);
   }
   *res = r;
   PetscFunctionReturn(0);

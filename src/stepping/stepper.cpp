@@ -89,6 +89,22 @@ PetscErrorCode Stepper::SetFromOptions(PetscBool help) {
   PetscFunctionReturn(0);
 }
 
+// The halo's margin is the step the run had there: with individual steps, the finest bin's (as
+// the run that wrote the snapshot had it), so that the restarted run repeats it to the last bit.
+PetscErrorCode Stepper::Resume(PetscReal time, PetscInt step, PetscReal dt_next) {
+  PetscFunctionBegin;
+  time_ = time;
+  step_ = step;
+  dt_next_ = dt_next;
+  rhs_.SetStepHint(dt_next);
+  if (blk_) {
+    PetscCall(blk_->ResumeBins());
+    rhs_.SetStepHint(blk_->FinestStep());
+  }
+  started_ = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
 PetscReal Stepper::DtMax() const {
   if (dt_max_ > 0) return dt_max_;
   return m_.ctl.output_dt > 0 ? m_.ctl.output_dt : m_.ctl.t_final - time_;

@@ -39,13 +39,7 @@ class Stepper {
   PetscErrorCode Migrate();
   PetscInt64 Migrations() const { return nmigrate_; }
   // Restart: continue at (time, step) with the step limit the run had there.
-  void Resume(PetscReal time, PetscInt step, PetscReal dt_next) {
-    time_ = time;
-    step_ = step;
-    dt_next_ = dt_next;
-    rhs_.SetStepHint(dt_next);
-    started_ = PETSC_TRUE;
-  }
+  PetscErrorCode Resume(PetscReal time, PetscInt step, PetscReal dt_next);
 
   TS Ts() const { return ts_; }
   ArkodeIntegrator *Arkode() const { return ark_.get(); }

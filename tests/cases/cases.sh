@@ -15,13 +15,15 @@ resist_decay)
   E=0.01; TE=$(awk -v e=$E 'BEGIN{k=8*atan2(1,1); printf "%.10g", 1/(e*k*k)}')
   C="-setup resistive_diffusion -nx 48 -ny 6 -mhd_eta $E -t_final $TE -quiet"
   # The vector potential (A = (B0/k)(0, sin kx, cos kx), eta Laplacian(A)) decays the same way,
-  # explicitly and through the implicit substep (1.9e-3 measured).
+  # explicitly and through the implicit substep (1.9e-3 measured); so does B with individual time
+  # steps, each particle's bin from its own explicit diffusive limit (1.92e-3 measured).
   # In 3D the Wendland C2 kernel: on the cubic lattice the M4 spline lets rounding-level motions grow
   # (kinetic energy 1e-33 -> 1e-6 by t = 2.2, whatever eta), and the error at t_e then depended on
   # the summation order (3.5e-3 to 9.8e-3); Wendland C2 keeps the lattice (e_kin 5e-13 at t_e) and
   # gives 1.89e-3 for any summation order (Dehnen & Aly 2012 on the kernels' lattice stability).
   for o in "-dim 2" "-dim 2 -mhd_eta_implicit -ts_type arkimex" "-dim 2 -integrator arkode -arkode_mode imex" "-dim 3 -ny 4 -nz 4 -sph_kernel wendland_c2" \
-           "-dim 2 -mhd_formulation vector_potential" "-dim 2 -mhd_formulation vector_potential -mhd_eta_implicit"; do
+           "-dim 2 -mhd_formulation vector_potential" "-dim 2 -mhd_formulation vector_potential -mhd_eta_implicit" \
+           "-dim 2 -ts_type leapfrog -ts_leapfrog_individual"; do
     run $BIN $C $o -output_dir $W/d
     check "relative L2 error of B at one e-folding [$o]" $(awk '/B error against the exact/{print $NF}' $W/log) "<" 5e-3
   done

@@ -4,6 +4,7 @@
 //   snapcmp region A.h5 FIELD COMP XMIN XMAX VALUE TOL   the same over particles with XMIN <= x <= XMAX
 //   snapcmp maxabs A.h5 FIELD COMP                 prints max |f[COMP]| over particles
 //   snapcmp time A.h5                              prints the snapshot's time attribute (%.17g)
+//   snapcmp momentum A.h5                          prints |sum m v| / sum m |v| over particles
 //   snapcmp divb A.h5                              prints mean and max over particles of h|div B| / max|B|
 //                                                  (normalised by the largest field: fields with compact support)
 //   snapcmp unchanged A.h5 B.h5 FIELD COMP XMIN XMAX TOL   particles with XMIN <= x_B <= XMAX have
@@ -112,6 +113,17 @@ int main(int argc, char **argv) {
     double mx = 0;
     for (PetscInt p = 0; p < a.nlocal; ++p) mx = std::max(mx, std::fabs(a.fields[k][p * nc + comp]));
     std::printf("%.9e\n", mx);
+  } else if (mode == "momentum" && argc == 3) {
+    spmhd::io::SnapshotData a;
+    PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));
+    const auto &m = a.fields["m"], &v = a.fields["v"];
+    double p[3] = {0, 0, 0}, s = 0;
+    for (PetscInt q = 0; q < a.nlocal; ++q) {
+      const double *vq = &v[3 * q];
+      for (int d = 0; d < 3; ++d) p[d] += m[q] * vq[d];
+      s += m[q] * std::sqrt(vq[0] * vq[0] + vq[1] * vq[1] + vq[2] * vq[2]);
+    }
+    std::printf("%.6e\n", s > 0 ? std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / s : 0.0);
   } else if (mode == "time" && argc == 3) {
     spmhd::io::SnapshotData a;
     PetscCall(spmhd::io::ReadSnapshot(PETSC_COMM_SELF, argv[2], &a));

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Individual time steps (-ts_type leapfrog -ts_leapfrog_individual; ctest case.individual_steps):
+# individual_steps.sh BUILD_DIR. The Sedov checks against the exact solution, against the
+# global-step run and without the limiter are in sedov.sh (the shipped sedov.opts runs individual
+# steps); this script checks:
+#  - ranks: sedov.opts -nx 16 to t = 0.1 at -sph_cfl 0.12 (10 blocks, 108 substeps) on 1, 2 and 4
+#    ranks: x, v, u, rho, h of the last snapshot agree to 1e-10 (measured 1e-15: no bin changed
+#    with the rank count);
+#  - restart: 3 blocks + restart from the third snapshot + 2 blocks equal 5 blocks to the last bit;
+#  - MHD: the 3D magnetised blast (-setup mhd_blast -dim 3 -nx 24, 13 824 particles, Borve
+#    subtraction, t = 0.05) with individual against global steps, for -mhd_cleaning constrained,
+#    dedner and none: radial profiles of rho and |B| (40 bins to r = 0.5) differ by L1 / mean below
+#    0.005, the mean h|div B|/|B| at t = 0.05 is within 1.2 times the global-step run's, and the total
+#    energy changes by less than 1e-3. With cleaning, the one cleaning speed c_h bounds every
+#    particle's step, so every particle shares one bin; without, they spread over bins 2-4 (2.4
+#    times fewer particle evaluations). Measured: see the closing lines of the run;
+#  - refusals: -ts_leapfrog_individual without -ts_type leapfrog, with -mhd_formulation
+#    vector_potential, with -mhd_eta_implicit, with -av_switch cd10, and -ts_leapfrog_dt_max without
+#    -ts_leapfrog_individual stop with one line naming the option.
+. "$(dirname "$0")/common.sh"
+CMP=$B/tests/snapcmp
+
+# 1, 2 and 4 ranks: 108 substeps (10 blocks to t = 0.1 at -sph_cfl 0.12).
+rk="-options_file $O/sedov.opts -nx 16 -t_final 0.1 -sph_cfl 0.12"
+for n in 1 2 4; do run $MPI -n $n $BIN $rk -output_dir $W/r$n; done
+check "substeps of the run" "$(sed -n 's/^individual time steps: \([0-9]*\) substeps.*/\1/p' $W/log)" ">=" 100
+for n in 2 4; do
+  $CMP diff $W/r1/snap_00010.h5 $W/r$n/snap_00010.h5 x,v,u,rho,h 1e-10 | sed "s/^/np=$n: /" || fail=1
+done
+
+# Restart from the snapshot at t = 0.03 (a synchronisation point of every bin).
+run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 16 -output_dir $W/ra -quiet
+run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 16 -t_final 0.03 -output_dir $W/rs -quiet
+run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 16 -output_dir $W/rs -restart $W/rs/snap_00003.h5 -quiet
+$CMP diff $W/ra/snap_00005.h5 $W/rs/snap_00005.h5 x,v,rho,h,u,restart/state,restart/aux,restart/rate 0 | sed "s/^/restart: /" || fail=1
+
+# The 3D magnetised blast, individual against global steps, with each cleaning of -mhd_cleaning.
+for cl in constrained dedner none; do
+  mb="-options_file $O/mhd_blast.opts -dim 3 -nx 24 -t_final 0.05 -output_dt 0.05 -ts_type leapfrog -mhd_cleaning $cl -quiet"
+  run $MPI -n 2 $BIN $mb -output_dir $W/mg$cl
+  run $MPI -n 2 $BIN $mb -ts_leapfrog_individual -output_dir $W/mi$cl
+  sed -n 's/^particle steps per bin/['$cl'] particle steps per bin/p' $W/log
+  for f in rho Bmag; do
+    for d in mg$cl mi$cl; do run $R $W/$d --profile r -field $f -profile_npts 40 -profile_rmax 0.5 -o $W/$d/$f.csv; done
+    check "MHD blast 3D [$cl]: L1($f individual - global) / mean" \
+      "$(paste -d, $W/mg$cl/$f.csv $W/mi$cl/$f.csv | awk -F, 'NR>1 && $3>0 {a=$2-$5; s+=a<0?-a:a; m+=$2; n++} END{printf "%.5f", s/m}')" "<" 0.005
+  done
+  dg=$(awk -F, 'END{print $11}' $W/mg$cl/diagnostics.csv); di=$(awk -F, 'END{print $11}' $W/mi$cl/diagnostics.csv)
+  check "MHD blast 3D [$cl]: mean h|div B|/|B| individual / global (global $dg)" "$(awk -v a=$di -v b=$dg 'BEGIN{print a/b}')" "<" 1.2
+  check "MHD blast 3D [$cl]: |E(t) - E(0)| / E(0), individual" "$(awk -F, 'NR==2{e0=$7} END{d=($7-e0)/e0; print d<0?-d:d}' $W/mi$cl/diagnostics.csv)" "<" 1e-3
+done
+
+# Refusals.
+expect_error() { # expect_error PATTERN COMMAND...
+  local pat=$1; shift
+  if "$@" > $W/err 2>&1; then echo "FAIL exit 0: $*"; fail=1
+  elif grep -q -- "$pat" $W/err; then echo "ok   refused: $pat"; else echo "FAIL no '$pat' in:"; cat $W/err; fail=1; fi
+}
+sed1="-setup sedov -nx 8 -t_final 0.001 -output_dir $W/x"
+expect_error "-ts_leapfrog_individual needs -ts_type leapfrog" $BIN $sed1 -ts_leapfrog_individual
+expect_error "-ts_leapfrog_dt_max and -ts_leapfrog_limiter need -ts_leapfrog_individual" $BIN $sed1 -ts_type leapfrog -ts_leapfrog_dt_max 0.01
+expect_error "-ts_leapfrog_individual with -av_switch cd10" $BIN $sed1 -ts_type leapfrog -ts_leapfrog_individual -av_switch cd10
+expect_error "-ts_leapfrog_individual with -mhd_formulation vector_potential" $BIN -setup orszag_tang -nx 16 -t_final 0.001 -output_dir $W/x \
+  -ts_type leapfrog -ts_leapfrog_individual -mhd_formulation vector_potential
+expect_error "-ts_leapfrog_individual with -mhd_eta_implicit" $BIN -setup orszag_tang -nx 16 -t_final 0.001 -output_dir $W/x \
+  -ts_type leapfrog -ts_leapfrog_individual -mhd_eta 0.01 -mhd_eta_implicit
+exit $fail
