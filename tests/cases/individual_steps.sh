@@ -14,6 +14,8 @@
 #    energy changes by less than 1e-3. With cleaning, the one cleaning speed c_h bounds every
 #    particle's step, so every particle shares one bin; without, they spread over bins 2-4 (2.4
 #    times fewer particle evaluations). Measured: see the closing lines of the run;
+#  - Sod (sod.opts, 1D with fixed boundary particles), -av_switch none and mm97: L1 errors of rho,
+#    v and P against the exact solution at most 1.1 times the global leapfrog's;
 #  - refusals: -ts_leapfrog_individual without -ts_type leapfrog, with -mhd_formulation
 #    vector_potential, with -mhd_eta_implicit, with -av_switch cd10, and -ts_leapfrog_dt_max without
 #    -ts_leapfrog_individual stop with one line naming the option.
@@ -48,6 +50,21 @@ for cl in constrained dedner none; do
   dg=$(awk -F, 'END{print $11}' $W/mg$cl/diagnostics.csv); di=$(awk -F, 'END{print $11}' $W/mi$cl/diagnostics.csv)
   check "MHD blast 3D [$cl]: mean h|div B|/|B| individual / global (global $dg)" "$(awk -v a=$di -v b=$dg 'BEGIN{print a/b}')" "<" 1.2
   check "MHD blast 3D [$cl]: |E(t) - E(0)| / E(0), individual" "$(awk -F, 'NR==2{e0=$7} END{d=($7-e0)/e0; print d<0?-d:d}' $W/mi$cl/diagnostics.csv)" "<" 1e-3
+done
+
+# Sod (1D, fixed boundary particles) with individual steps, -av_switch none and mm97 (alpha in the
+# state): the L1 errors against the exact solution at most 1.1 times the global leapfrog's.
+SODERR=$B/tests/sod_error
+for sw in none mm97; do
+  run $BIN -options_file $O/sod.opts -ts_type leapfrog -av_switch $sw -av_alpha_min 0.1 -output_dir $W/sg -quiet
+  read -r _ _ _ _ _ rg vg pg _ < <($SODERR $W/sg/snap_00001.h5)
+  run $BIN -options_file $O/sod.opts -ts_type leapfrog -ts_leapfrog_individual -av_switch $sw -av_alpha_min 0.1 -output_dir $W/si
+  sed -n 's/^particle steps per bin/[sod '$sw'] particle steps per bin/p' $W/log
+  read -r _ _ _ _ _ ri vi pi _ < <($SODERR $W/si/snap_00001.h5)
+  for q in "rho $ri $rg" "v $vi $vg" "P $pi $pg"; do
+    set -- $q
+    check "Sod [$sw]: L1 $1 individual / global (global $3)" "$(awk -v a=$2 -v b=$3 'BEGIN{print a/b}')" "<=" 1.1
+  done
 done
 
 # Refusals.
