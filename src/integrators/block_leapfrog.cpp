@@ -38,29 +38,52 @@ PetscErrorCode WithState(Vec U, Vec F, Fn fn) {
 }  // namespace
 
 // need_p = max over the neighbour pairs of the last evaluation of k_j - 2 (a factor 4 in step).
-PetscErrorCode BlockLeapfrog::Limit(const std::vector<PetscInt> &k, std::vector<PetscReal> *need) {
+PetscErrorCode BlockLeapfrog::Limit(const std::vector<PetscInt> &k, std::vector<PetscReal> *need, PetscReal gap) {
   PetscFunctionBegin;
   std::vector<PetscReal> kr(k.begin(), k.end());
   need->assign(k.size(), -1.0);
-  PetscCall(rhs_.NeighbourBinBound(kr.data(), 2.0, need->data()));
+  PetscCall(rhs_.NeighbourBinBound(kr.data(), gap, need->data()));
   PetscFunctionReturn(0);
 }
 
-// The run starts with every particle in the finest bin that some particle's limit needs; each
-// climbs one level per synchronisation of the coarser bin (Block) towards its own. Started in
-// their own bins, the neighbours of a hot spot take steps at their own limit from the first step
-// on, and the total energy of options/sedov.opts changes by 1.6e-2 instead of 4.8e-3 (-nx 32,
-// -sph_cfl 0.3, 2 ranks).
+// The run starts with each particle in the finest bin of itself and its neighbours, and the
+// limiter to convergence around that; each climbs one level per synchronisation of the coarser bin
+// (Block) towards its own. Started in their own bins, the neighbours of a hot spot take steps at
+// their own limit from the first step on, and the total energy of options/sedov.opts changes by
+// 1.6e-2 instead of 4.7e-3 (-nx 32, -sph_cfl 0.3, 2 ranks); started all in the finest bin, the
+// cold background climbs through every bin (1.11e6 particle evaluations instead of 7.8e5 at -sph_cfl 0.2,
+// the same energy error).
 PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
   PetscFunctionBegin;
   PetscInt n, kfine = 0;
   PetscCall(m_.store.LocalSize(&n));
+  std::vector<PetscInt> k(n);
+  {
+    SwarmField<PetscReal> aux;
+    PetscCall(aux.Get(m_.store.swarm, fields::kAux));
+    for (PetscInt p = 0; p < n; ++p) k[p] = BinFor(aux.data()[p * kNaux + aDtLim], dt_max);
+    PetscCall(aux.Restore());
+  }
+  for (PetscInt p = 0; p < n; ++p) kfine = std::max(kfine, k[p]);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kfine, 1, MPIU_INT, MPI_MAX, m_.comm));
+  std::vector<PetscReal> need;
+  PetscCall(Limit(k, &need, 0.0));
+  for (PetscInt p = 0; p < n; ++p) k[p] = std::max(k[p], (PetscInt)need[p]);
+  for (int pass = 0; limiter_ && pass < 64; ++pass) {
+    PetscCall(Limit(k, &need, 2.0));
+    PetscInt changed = 0;
+    for (PetscInt p = 0; p < n; ++p)
+      if (need[p] > k[p]) {
+        k[p] = (PetscInt)need[p];
+        ++changed;
+      }
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &changed, 1, MPIU_INT, MPI_SUM, m_.comm));
+    if (!changed) break;
+  }
+  dt_finest_ = std::ldexp(dt_max, -(int)kfine);
   SwarmField<PetscReal> aux;
   PetscCall(aux.Get(m_.store.swarm, fields::kAux));
-  for (PetscInt p = 0; p < n; ++p) kfine = std::max<PetscInt>(kfine, BinFor(aux.data()[p * kNaux + aDtLim], dt_max));
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kfine, 1, MPIU_INT, MPI_MAX, m_.comm));
-  dt_finest_ = std::ldexp(dt_max, -(int)kfine);
-  for (PetscInt p = 0; p < n; ++p) aux.data()[p * kNaux + aDtBin] = dt_finest_;
+  for (PetscInt p = 0; p < n; ++p) aux.data()[p * kNaux + aDtBin] = std::ldexp(dt_max, -(int)k[p]);
   PetscCall(aux.Restore());
   PetscFunctionReturn(0);
 }
@@ -178,7 +201,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     PetscCheck(!bad, m_.comm, PETSC_ERR_FP, "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g", kTickBits,
                (double)std::ldexp(dt, -kTickBits), (double)(t_block + (PetscReal)tick * unit));
     std::vector<PetscReal> need;
-    if (limiter_) PetscCall(Limit(k, &need));
+    if (limiter_) PetscCall(Limit(k, &need, 2.0));
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         if (limiter_ && need[p] > k[p]) {

@@ -28,8 +28,8 @@ class BlockLeapfrog {
   static constexpr int kTickBits = 30;  // 2^30 ticks per block: at most 30 bins below the block
 
   BlockLeapfrog(Model &m, Rhs &rhs, PetscBool limiter) : m_(m), rhs_(rhs), limiter_(limiter) {}
-  // After the first evaluation of the run: every particle in the finest bin that some particle's
-  // limit needs, stored as its step in aux[aDtBin].
+  // After the first evaluation of the run: each particle in the finest bin of itself and its
+  // neighbours (then the limiter), stored as its step in aux[aDtBin].
   PetscErrorCode StartBins(PetscReal dt_max);
   // After a restart: the finest step of the bins in aux[aDtBin] (or of the limits in aux[aDtLim]
   // of a global-step snapshot).
@@ -42,7 +42,7 @@ class BlockLeapfrog {
   PetscErrorCode PrintStats(MPI_Comm comm) const;
 
  private:
-  PetscErrorCode Limit(const std::vector<PetscInt> &k, std::vector<PetscReal> *need);
+  PetscErrorCode Limit(const std::vector<PetscInt> &k, std::vector<PetscReal> *need, PetscReal gap);
 
   Model &m_;
   Rhs &rhs_;
