@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <petsctime.h>
+
 #include "core/guards.hpp"
 
 namespace spmhd {
@@ -40,9 +42,9 @@ PetscErrorCode WithState(Vec U, Vec F, Fn fn) {
 // need_p = max over the neighbour pairs of the last evaluation of k_j - 2 (a factor 4 in step).
 PetscErrorCode BlockLeapfrog::Limit(const std::vector<PetscInt> &k, std::vector<PetscReal> *need, PetscReal gap) {
   PetscFunctionBegin;
-  std::vector<PetscReal> kr(k.begin(), k.end());
+  kr_.assign(k.begin(), k.end());
   need->assign(k.size(), -1.0);
-  PetscCall(rhs_.NeighbourBinBound(kr.data(), gap, need->data()));
+  PetscCall(rhs_.NeighbourBinBound(kr_.data(), gap, need->data()));
   PetscFunctionReturn(0);
 }
 
@@ -152,7 +154,10 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
   for (PetscInt p = 0; p < n; ++p) kmax = std::max(kmax, k[p]);
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));
   PetscInt kmax_block = kmax;
-  PetscInt64 tick = 0;
+  PetscInt64 tick = 0, nsub_block = 0;
+  std::vector<PetscReal> dtlim(n), need;
+  PetscLogDouble wall_line;
+  PetscCall(PetscTime(&wall_line));
   while (tick < T) {
     PetscInt64 tnext = T;
     for (PetscInt p = 0; p < n; ++p) tnext = std::min(tnext, t0[p] + len[p]);
@@ -178,7 +183,6 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     nevals_ += nact;
     tick = tnext;
     // closing kick of the evaluated particles and their new bins
-    std::vector<PetscReal> dtlim(n, 0.0);
     {
       SwarmField<PetscReal> aux;
       PetscCall(aux.Get(m_.store.swarm, fields::kAux));
@@ -200,7 +204,6 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPIU_INT, MPI_MAX, m_.comm));
     PetscCheck(!bad, m_.comm, PETSC_ERR_FP, "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g", kTickBits,
                (double)std::ldexp(dt, -kTickBits), (double)(t_block + (PetscReal)tick * unit));
-    std::vector<PetscReal> need;
     if (limiter_) PetscCall(Limit(k, &need, 2.0));
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
@@ -237,6 +240,16 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));
     kmax_block = std::max(kmax_block, kmax);
     rhs_.SetStepHint(std::ldexp(dt, -(int)kmax));
+    ++nsub_block;
+    PetscLogDouble now;
+    PetscCall(PetscTime(&now));
+    if (!m_.ctl.quiet && now - wall_line > 10 && tick < T) {  // a long block: a line every 10 s
+      PetscInt64 ga = nact;
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ga, 1, MPIU_INT64, MPI_SUM, m_.comm));
+      PetscCall(PetscPrintf(m_.comm, "  block at t = %g: substep %" PetscInt64_FMT ", t = %.6g (%.1f%% of the block), %" PetscInt64_FMT " particles active, finest bin %" PetscInt_FMT "\n",
+                            (double)t_block, nsub_block, (double)(t_block + (PetscReal)tick * unit), 100.0 * (double)tick / (double)T, ga, kmax));
+      wall_line = now;
+    }
   }
   PetscCall(F.Destroy());
   PetscCall(U.Destroy());

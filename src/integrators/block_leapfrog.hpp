@@ -52,6 +52,7 @@ class BlockLeapfrog {
   // block's finest bin would take, and the particle steps per bin
   PetscInt64 nsub_ = 0, nblocks_ = 0, nevals_ = 0, nglobal_ = 0, nwoken_ = 0;
   std::vector<PetscInt64> per_bin_;
+  std::vector<PetscReal> kr_;  // Limit's bins as reals
 };
 
 }  // namespace spmhd

@@ -135,9 +135,9 @@ PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) 
 
 PetscErrorCode Halo::ReduceMax(PetscInt *local) const {
   PetscFunctionBegin;
-  std::vector<PetscInt> leaf(local, local + nown_ + nghost_);
-  PetscCall(PetscSFReduceBegin(sf_, MPIU_INT, leaf.data(), local, MPI_MAX));
-  PetscCall(PetscSFReduceEnd(sf_, MPIU_INT, leaf.data(), local, MPI_MAX));
+  leaf_.assign(local, local + nown_ + nghost_);  // PetscSF reduces from leaves that are not its roots' array
+  PetscCall(PetscSFReduceBegin(sf_, MPIU_INT, leaf_.data(), local, MPI_MAX));
+  PetscCall(PetscSFReduceEnd(sf_, MPIU_INT, leaf_.data(), local, MPI_MAX));
   PetscFunctionReturn(0);
 }
 

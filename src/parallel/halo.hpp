@@ -41,6 +41,7 @@ class Halo {
   PetscReal width_ = 0;
   std::vector<std::array<PetscReal, 3>> shift_;
   mutable std::map<PetscInt, MPI_Datatype> units_;
+  mutable std::vector<PetscInt> leaf_;  // ReduceMax's copy of the leaves
 };
 
 }  // namespace spmhd

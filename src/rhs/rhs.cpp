@@ -227,7 +227,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
     lp_.S.resize(lp_.nloc * nvar);
-    lp_.q.assign(lp_.nloc * kNq, 0.0);
+    lp_.q.resize(lp_.nloc * kNq);  // the ghosts' come whole from their owners below
+    std::fill(lp_.q.begin(), lp_.q.begin() + nown * kNq, 0.0);
     std::copy(u, u + nown * nvar, lp_.S.begin());
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
     PetscReal hmax = 0;
@@ -556,8 +557,10 @@ PetscErrorCode Rhs::ComputeFresh(PetscReal t, Vec U, Vec F) {
 PetscErrorCode Rhs::NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, PetscReal *need_owned) {
   PetscFunctionBegin;
   const PetscInt nown = lp_.nown, nloc = lp_.nloc;
-  std::vector<PetscReal> k(nloc, 0.0);
-  std::vector<PetscInt> need(nloc, -1);
+  std::vector<PetscReal> &k = bin_k_;
+  std::vector<PetscInt> &need = bin_need_;
+  k.resize(nloc);
+  need.assign(nloc, -1);
   std::copy_n(k_owned, nown, k.begin());
   PetscCall(halo_.Bcast(1, k.data(), -1));
   const LocalParticles &L = last_compact_ ? lc_ : lp_;

@@ -120,6 +120,8 @@ class Rhs {
   std::vector<PetscInt> perm_;
   std::vector<PetscReal> rates_c_, dt_each_;
   bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)
+  std::vector<PetscReal> bin_k_;   // NeighbourBinBound's bins of owned + ghosts
+  std::vector<PetscInt> bin_need_; // and their bounds
   std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
   std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
