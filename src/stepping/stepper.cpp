@@ -70,7 +70,7 @@ PetscErrorCode Stepper::SetFromOptions(PetscBool help) {
       PetscCheck(!par_.mhd.on || par_.mhd.formulation == Formulation::B, m_.comm, PETSC_ERR_SUP,
                  "-ts_leapfrog_individual with -mhd_formulation %s is not supported (its field pass runs over every particle); use -mhd_formulation b",
                  par_.mhd.formulation == Formulation::VectorPotential ? "vector_potential" : "euler_potentials");
-      PetscCheck(dt_max_ >= 0, m_.comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_leapfrog_dt_max %g must be positive (0: -output_dt)", (double)dt_max_);
+      PetscCheck(dt_max_ >= 0, m_.comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_leapfrog_dt_max %g must not be negative (0: -output_dt)", (double)dt_max_);
       blk_ = std::make_unique<BlockLeapfrog>(m_, rhs_, limiter);
     }
     PetscCheck(individual || help || (!set_dt && !set_lim), m_.comm, PETSC_ERR_ARG_INCOMP,
