@@ -186,7 +186,8 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     {
       SwarmField<PetscReal> aux;
       PetscCall(aux.Get(m_.store.swarm, fields::kAux));
-      for (PetscInt p = 0; p < n; ++p) dtlim[p] = aux.data()[p * kNaux + aDtLim];
+      for (PetscInt p = 0; p < n; ++p)
+        if (active[p]) dtlim[p] = aux.data()[p * kNaux + aDtLim];
       PetscCall(aux.Restore());
     }
     PetscInt bad = 0;

@@ -205,8 +205,6 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     for (PetscInt p = 0; p < nown; ++p) cnt[0] += (*active)[p] ? 1 : 0;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, cnt, 2, MPIU_INT64, MPI_SUM, comm_));
     compact = cnt[0] < cnt[1];
-    PetscCheck(!compact || !par_.mhd.on || par_.mhd.formulation == Formulation::B, comm_, PETSC_ERR_SUP,
-               "individual time steps need -mhd_formulation b (the potentials' field pass runs over every particle)");
     PetscCheck(!compact || !ext_force_, comm_, PETSC_ERR_SUP, "individual time steps do not take the rates of a coupling code (SpmhdSetExternalForce)");
   }
   last_compact_ = compact;

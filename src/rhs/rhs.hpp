@@ -34,6 +34,8 @@ class Rhs {
   // F(U) at time t for the owned particles marked in active only (individual time steps): the
   // others keep their rates in F and act on the marked ones with their state in U and the h and
   // density of their last evaluation (aux). Each evaluated particle's own step limit goes to aux.
+  // The field must be -mhd_formulation b (the potentials' field pass runs over every particle; the
+  // stepper refuses them with -ts_leapfrog_individual).
   PetscErrorCode ComputeActive(PetscReal t, Vec U, Vec F, const std::vector<char> *active);
   // Saitoh & Makino (2009) limiter over the pairs of the last evaluation: need_i >= k_j - gap and
   // need_j >= k_i - gap for each particle i it evaluated and each neighbour j (k, need: owned).
