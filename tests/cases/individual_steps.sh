@@ -13,7 +13,8 @@
 #    0.005, the mean h|div B|/|B| at t = 0.05 is within 1.2 times the global-step run's, and the total
 #    energy changes by less than 1e-3. With cleaning, the one cleaning speed c_h bounds every
 #    particle's step, so every particle shares one bin; without, they spread over bins 2-4 (2.4
-#    times fewer particle evaluations). Measured: see the closing lines of the run;
+#    times fewer particle evaluations). Measured: profiles 4.4e-4/4.7e-4 (constrained), 4.4e-4/4.6e-4
+#    (dedner), 3.4e-4/4.2e-4 (none); div B ratio 0.98, 0.99, 1.05; energy 3.2e-4, 3.0e-4, 2.5e-4;
 #  - Sod (sod.opts, 1D with fixed boundary particles), -av_switch none and mm97: L1 errors of rho,
 #    v and P against the exact solution at most 1.1 times the global leapfrog's;
 #  - refusals: -ts_leapfrog_individual without -ts_type leapfrog, with -mhd_formulation
