@@ -10,27 +10,33 @@
 
 namespace spmhd {
 
-// Zero-copy Vec over one swarm field (DMSwarmCreateGlobalVectorFromField / ...Destroy...).
+// Zero-copy Vec over one swarm field: the field's own array, held (DMSwarmGetField) while the Vec
+// lives. DMSwarmCreateGlobalVectorFromField in PETSc 3.18 would also allocate an array of its own
+// under the placed one: a full copy's worth of memory per Vec, every step.
 class SwarmFieldVec {
  public:
   SwarmFieldVec() = default;
   SwarmFieldVec(const SwarmFieldVec &) = delete;
   SwarmFieldVec &operator=(const SwarmFieldVec &) = delete;
-  ~SwarmFieldVec() {
-    if (v_) (void)DMSwarmDestroyGlobalVectorFromField(dm_, name_, &v_);
-  }
+  ~SwarmFieldVec() { (void)Destroy(); }
   PetscErrorCode Create(DM dm, const char *name) {
     PetscFunctionBegin;
     PetscCall(Destroy());
+    PetscInt n, bs;
+    PetscDataType type;
+    PetscCall(DMSwarmGetLocalSize(dm, &n));
+    PetscCall(DMSwarmGetField(dm, name, &bs, &type, (void **)&array_));
     dm_ = dm;
     name_ = name;
-    PetscCall(DMSwarmCreateGlobalVectorFromField(dm, name, &v_));
+    PetscCheck(type == PETSC_REAL, PetscObjectComm((PetscObject)dm), PETSC_ERR_SUP, "swarm field %s is not real", name);
+    PetscCall(VecCreateMPIWithArray(PetscObjectComm((PetscObject)dm), bs, n * bs, PETSC_DECIDE, array_, &v_));
     PetscFunctionReturn(0);
   }
   PetscErrorCode Destroy() {
     PetscFunctionBegin;
-    if (v_) PetscCall(DMSwarmDestroyGlobalVectorFromField(dm_, name_, &v_));
-    v_ = nullptr;
+    PetscCall(VecDestroy(&v_));
+    if (array_) PetscCall(DMSwarmRestoreField(dm_, name_, nullptr, nullptr, (void **)&array_));
+    array_ = nullptr;
     PetscFunctionReturn(0);
   }
   operator Vec() const { return v_; }
@@ -39,6 +45,7 @@ class SwarmFieldVec {
  private:
   DM dm_ = nullptr;
   const char *name_ = nullptr;
+  PetscScalar *array_ = nullptr;
   Vec v_ = nullptr;
 };
 

@@ -116,7 +116,20 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscCall(PetscOptionsReal("-sph_htol", "Relative tolerance of the h-rho iteration", "", par_.htol, &par_.htol, nullptr));
   PetscCall(PetscOptionsReal("-sph_cfl", "Courant factor", "", par_.cfl, &par_.cfl, nullptr));
   PetscCall(PetscOptionsReal("-sph_cforce", "Force time-step factor", "", par_.cforce, &par_.cforce, nullptr));
-  PetscCall(PetscOptionsReal("-sph_skin", "Neighbour-list skin (fraction of the support)", "", par_.skin, &par_.skin, nullptr));
+  {
+    // The skin serves the h iteration and, with several evaluations per list (RK stages, lists kept
+    // across steps by -migrate_margin), the drift between them. With one evaluation per step and a
+    // list built each step, a thin one saves the pairs beyond the support (Sedov 3D nx 32: -25% wall
+    // time, no more builds); with RK4 it would rebuild the list at most stages.
+    char ts_type[64] = "";
+    PetscBool ts_set;
+    PetscCall(PetscOptionsGetString(nullptr, Prefix(), "-ts_type", ts_type, sizeof(ts_type), &ts_set));
+    const bool single = ctl_.integrator == "ts" && ts_set && (!std::strcmp(ts_type, "leapfrog") || !std::strcmp(ts_type, "euler")) &&
+                        ctl_.migrate_margin == 0;
+    par_.skin = single ? 0.03 : 0.1;
+  }
+  PetscCall(PetscOptionsReal("-sph_skin", "Neighbour-list skin (fraction of the support; default 0.03 with one evaluation per step: -ts_type leapfrog or euler and -migrate_margin 0; else 0.1)", "",
+                             par_.skin, &par_.skin, nullptr));
   PetscInt eos = (PetscInt)par_.eos;
   PetscCall(PetscOptionsEList("-eos_type", "Equation of state", "", kEosNames, 2, kEosNames[eos], &eos, nullptr));
   par_.eos = (Eos)eos;

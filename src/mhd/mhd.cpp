@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/tight.hpp"
 #include "mhd/pairs.hpp"
 #include "mhd/potentials.hpp"
 
@@ -12,8 +13,8 @@ void MhdRegisterSlots(const Params &par, StateLayout *lay) {
 }
 
 void MhdFillFields(const Params &par, const StateLayout &lay, PetscInt begin, PetscInt end, LocalParticles &lp) {
-  if ((PetscInt)lp.B.size() < 3 * lp.nloc) lp.B.resize(3 * lp.nloc);
-  if ((PetscInt)lp.psi.size() < lp.nloc) lp.psi.resize(lp.nloc);
+  if ((PetscInt)lp.B.size() < 3 * lp.nloc) ResizeTight(lp.B, 3 * lp.nloc);
+  if ((PetscInt)lp.psi.size() < lp.nloc) ResizeTight(lp.psi, lp.nloc);
   const bool over_rho = par.mhd.induction == Induction::BOverRho;
   const PetscReal psifac = par.mhd.cleaning == Cleaning::Constrained ? lp.ch : 1.0;
   for (PetscInt i = begin; i < end; ++i) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/tight.hpp"
 #include "mhd/mhd.hpp"
 #include "mhd/pairs.hpp"
 
@@ -69,9 +70,9 @@ PetscErrorCode RatesB(const Params &par, const StateLayout &lay, const Neighbour
 
 // Resizes the B / psi / rate work arrays of a potential formulation (psi stays 0: no cleaning).
 void PotentialArrays(LocalParticles &lp) {
-  if ((PetscInt)lp.B.size() < 3 * lp.nloc) lp.B.resize(3 * lp.nloc);
-  lp.psi.assign(lp.nloc, 0.0);
-  lp.prate.assign(4 * lp.nown, 0.0);
+  if ((PetscInt)lp.B.size() < 3 * lp.nloc) ResizeTight(lp.B, 3 * lp.nloc);
+  AssignTight(lp.psi, lp.nloc, 0.0);
+  AssignTight(lp.prate, 4 * lp.nown, 0.0);
 }
 
 // ---- vector_potential ----

@@ -3,18 +3,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/tight.hpp"
+
 namespace spmhd {
 
 PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride,
                                     const PetscReal *h, PetscReal radius, const PetscReal origin[3],
-                                    const PetscReal dacell[3]) {
+                                    const PetscReal dacell[3], PetscReal pairs_hint) {
   PetscFunctionBegin;
-  hbuild_.assign(h, h + nloc);
+  ResizeTight(hbuild_, nloc);
+  std::copy_n(h, nloc, hbuild_.begin());
   dim_ = dim;
   shrink_ = 0;
-  xbuild_.resize(3 * (size_t)nloc);
-  for (PetscInt p = 0; p < nloc; ++p)
-    for (int d = 0; d < 3; ++d) xbuild_[3 * p + d] = x[p * stride + d];
   PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hmax = 0;
   for (int d = 0; d < dim; ++d) {
     lo[d] = PETSC_MAX_REAL;
@@ -32,9 +32,11 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // (quarter-cell lattice). Each particle searches the bins within radius * hmax but skips a bin
   // whose box lies farther than radius * max(h_i, max h in the bin): exact for the pair criterion
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
-  hsort_.assign(h, h + nloc);
-  std::nth_element(hsort_.begin(), hsort_.begin() + nloc / 2, hsort_.end());
-  const PetscReal href = nloc ? std::max(hsort_[nloc / 2], hmax / 3) : hmax;
+  // (hbin_ serves as the scratch copy of h here; it gets the bins' reaches below.)
+  ResizeTight(hbin_, nloc);
+  std::copy_n(h, nloc, hbin_.begin());
+  std::nth_element(hbin_.begin(), hbin_.begin() + nloc / 2, hbin_.end());
+  const PetscReal href = nloc ? std::max(hbin_[nloc / 2], hmax / 3) : hmax;
   const PetscReal reachlen = std::max(radius * href, PETSC_SMALL);
   PetscReal bin[3] = {1, 1, 1}, blo[3] = {0, 0, 0};
   PetscInt nc[3] = {1, 1, 1};
@@ -58,9 +60,9 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   };
   // Counting sort of particles into cells, and the largest h of each cell.
   std::vector<PetscInt> &pc = bin_of_;
-  pc.resize(nloc);
-  cell_start_.assign(ncell + 1, 0);
-  cell_hmax_.assign(ncell, 0.0);
+  ResizeTight(pc, nloc);
+  AssignTight(cell_start_, ncell + 1, (PetscInt)0);
+  AssignTight(cell_hmax_, ncell, (PetscReal)0);
   for (PetscInt p = 0; p < nloc; ++p) {
     PetscInt c[3];
     cell_of(x + p * stride, c);
@@ -69,14 +71,13 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     cell_hmax_[pc[p]] = std::max(cell_hmax_[pc[p]], h[p]);
   }
   for (PetscInt c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_items_.resize(nloc);
+  ResizeTight(cell_items_, nloc);
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
   // Positions (0 on inactive axes) and squared reaches radius^2 h^2 in bin order, one array each:
   // the candidate loops below read them contiguously.
   const PetscReal r2fac = radius * radius;
-  xbin_.resize(3 * (size_t)nloc);
-  hbin_.resize(nloc);
+  ResizeTight(xbin_, 3 * (size_t)nloc);
   for (PetscInt q = 0; q < nloc; ++q) {
     const PetscInt j = cell_items_[q];
     for (int d = 0; d < 3; ++d) xbin_[d * (size_t)nloc + q] = d < dim ? x[j * stride + d] : 0.0;
@@ -89,10 +90,14 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // particle of B tests each run into a mask, then appends the masked ones.
   PetscInt reach[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d) reach[d] = (PetscInt)std::ceil(radius * hmax * inv[d] * (1 - 1e-12));
-  begin_.assign(nown, 0);
-  end_.assign(nown, 0);
-  if (nbr_.size() < (size_t)nown * (dim == 3 ? 100 : dim == 2 ? 30 : 8)) nbr_.resize((size_t)nown * (dim == 3 ? 100 : dim == 2 ? 30 : 8));
-  size_t npairs = 0;
+  AssignTight(begin_, nown, (PetscInt)0);
+  AssignTight(end_, nown, (PetscInt)0);
+  // nbr_ keeps its size from the last build, or starts at 15% over the expected pairs; where that
+  // is short it grows to the pairs so far plus, for the owned particles still to come, 5% more than
+  // the mean so far.
+  if (nbr_.size() < (size_t)(nown * pairs_hint)) ResizeTight(nbr_, (size_t)(1.15 * nown * pairs_hint));
+  size_t npairs = 0, ncand_max = 0;
+  PetscInt ndone = 0;
   // Squared gap along one axis between two bins dc apart.
   auto gap2 = [](PetscInt dc, PetscReal w) {
     const PetscReal g = (dc < 0 ? -dc : dc) > 1 ? ((dc < 0 ? -dc : dc) - 1) * w : 0.0;
@@ -129,12 +134,17 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
         }
       }
     }
-    cand_m_.resize(ncand);
+    ResizeTight(cand_m_, ncand);
+    ncand_max = std::max(ncand_max, (size_t)ncand);
     PetscInt *M = cand_m_.data();
     for (PetscInt qi = cell_start_[cc]; qi < cell_start_[cc + 1]; ++qi) {
       const PetscInt i = I[qi];
       if (i >= nown) continue;
-      if (nbr_.size() < npairs + (size_t)ncand) nbr_.resize(std::max(nbr_.size() + nbr_.size() / 2, npairs + (size_t)ncand));
+      if (nbr_.size() < npairs + (size_t)ncand) {
+        const double mean = ndone ? (double)npairs / ndone : (double)ncand;
+        ResizeTight(nbr_, npairs + (size_t)ncand + (size_t)(1.05 * mean * (nown - ndone)));
+      }
+      ++ndone;
       PetscInt *out = nbr_.data() + npairs;
       const PetscReal xi = X[qi], yi = Y[qi], zi = Z[qi], thr_i = H2[qi];
       PetscInt m = 0;
@@ -155,17 +165,28 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
       npairs += n;
     }
   }
-  npairs_ = (PetscInt)npairs;  // nbr_ keeps its size: the next build reuses the memory
+  npairs_ = (PetscInt)npairs;
+  // The next build reuses the memory; a list that came out at two thirds of it or less (a halo that
+  // narrowed, an estimate far off) gives the surplus back.
+  if (nbr_.size() > (npairs + ncand_max) * 3 / 2 + 1024) {
+    std::vector<PetscInt> tight;
+    tight.reserve(npairs + npairs / 10 + ncand_max);
+    tight.assign(nbr_.begin(), nbr_.begin() + npairs);
+    tight.resize(tight.capacity());
+    nbr_.swap(tight);
+  }
   PetscFunctionReturn(0);
 }
 
 bool NeighbourList::Track(PetscInt nloc, const PetscReal *x, PetscInt stride, PetscReal kernel_radius) {
   if ((size_t)nloc != hbuild_.size()) return false;
   PetscReal d2max = 0;
-  for (PetscInt p = 0; p < nloc; ++p) {
+  // The positions at the build are xbin_, in bin order (particle cell_items_[q] at slot q).
+  for (PetscInt q = 0; q < nloc; ++q) {
+    const PetscInt p = cell_items_[q];
     PetscReal d2 = 0;
     for (int d = 0; d < dim_; ++d) {
-      const PetscReal e = x[p * stride + d] - xbuild_[3 * p + d];
+      const PetscReal e = x[p * stride + d] - xbin_[d * (size_t)nloc + q];
       d2 += e * e;
     }
     d2max = std::max(d2max, d2);

@@ -15,9 +15,10 @@ class NeighbourList {
  public:
   // x: positions of nloc particles with stride `stride`; h: smoothing lengths (nloc);
   // radius: kernel support in units of h, times (1 + skin). Lists are built for i < nown.
-  // origin, cell: corner and cell sizes of the DMDA grid the bins are aligned with.
+  // origin, cell: corner and cell sizes of the DMDA grid the bins are aligned with; pairs_hint: the
+  // expected pairs per owned particle (sizes the list's memory at the first build).
   PetscErrorCode Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h,
-                       PetscReal radius, const PetscReal origin[3], const PetscReal cell[3]);
+                       PetscReal radius, const PetscReal origin[3], const PetscReal cell[3], PetscReal pairs_hint);
   PetscInt Begin(PetscInt i) const { return begin_[i]; }
   PetscInt End(PetscInt i) const { return end_[i]; }
   const PetscInt *Data() const { return nbr_.data(); }
@@ -34,7 +35,7 @@ class NeighbourList {
 
  private:
   std::vector<PetscInt> begin_, end_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
-  std::vector<PetscReal> hbuild_, hsort_, cell_hmax_, xbuild_, xbin_, hbin_;  // xbin_: x, y, z in bin order, one block each
+  std::vector<PetscReal> hbuild_, cell_hmax_, xbin_, hbin_;  // xbin_: x, y, z in bin order, one block each
   std::vector<PetscInt> runs_, cand_m_;  // runs_: [q0, q1) pairs of the bins within reach of a bin
   int dim_ = 3;
   PetscReal shrink_ = 0;

@@ -9,6 +9,7 @@
 
 #include "core/events.hpp"
 #include "core/guards.hpp"
+#include "core/tight.hpp"
 #include "kinematic/kinematic.hpp"
 #include "mhd/mhd.hpp"
 #include "mhd/potentials.hpp"
@@ -54,10 +55,11 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, Pets
   // the halo is to serve, and the excursion.
   const PetscReal width = R * (1 + par_.skin) * glob[0] * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + halo_excursion_;
   PetscCall(halo_.Build(store_, n, s, lay_.nvar, width));
+  PetscCall(PetscInfo(nullptr, "halo: %" PetscInt_FMT " ghosts for %" PetscInt_FMT " owned particles, width %g (largest h %g)\n", halo_.NumGhosts(), n, (double)width, (double)glob[0]));
   ++nhalo_builds_;
   nl_valid_ = PETSC_FALSE;  // ghost slots changed: the next pass builds a fresh neighbour list
   prep_id_ = -1;
-  x_halo_.resize(3 * n);
+  ResizeTight(x_halo_, 3 * n);
   for (PetscInt p = 0; p < n; ++p)
     for (int d = 0; d < 3; ++d) x_halo_[3 * p + d] = s[p * lay_.nvar + d];
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
@@ -106,11 +108,14 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool 
 // while the particles stay in its reach.
 PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
   PetscFunctionBegin;
-  hbuf_.resize(L.nloc);
+  ResizeTight(hbuf_, L.nloc);
   for (PetscInt p = 0; p < L.nloc; ++p) hbuf_[p] = L.Q(p, qH);
   const PetscReal dacell[3] = {store_.CellSize(0), store_.CellSize(1), store_.CellSize(2)};
+  // Expected pairs per particle on a lattice, h = hfact x spacing: V_dim (R hfact (1 + skin))^dim.
+  const PetscReal r = kernels::Radius(par_.kernel) * par_.hfact * (1 + par_.skin);
+  const PetscReal pairs = par_.dim == 1 ? 2 * r : par_.dim == 2 ? PETSC_PI * r * r : 4.0 / 3.0 * PETSC_PI * r * r * r;
   PetscCall(nl_.Build((int)par_.dim, L.nown, L.nloc, L.S.data(), L.nvar, hbuf_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
-                      grid_lo_.data(), dacell));
+                      grid_lo_.data(), dacell, pairs));
   nl_valid_ = &L == &lp_ ? PETSC_TRUE : PETSC_FALSE;
   ++nlist_builds_;
   PetscFunctionReturn(0);
@@ -130,9 +135,9 @@ void Rhs::GatherActive(const std::vector<char> &active) {
   for (PetscInt p = lp_.nown; p < lp_.nloc; ++p) perm_.push_back(p);
   lc_.nloc = lp_.nloc;
   lc_.nvar = lp_.nvar;
-  lc_.S.resize(lp_.S.size());
+  ResizeTight(lc_.S, lp_.S.size());
   for (PetscInt c = 0; c < lc_.nloc; ++c) std::copy_n(&lp_.S[perm_[c] * lp_.nvar], lp_.nvar, &lc_.S[c * lp_.nvar]);
-  lc_.q.resize(lp_.q.size());
+  ResizeTight(lc_.q, lp_.q.size());
   CopyActive(false, 0);
 }
 
@@ -224,8 +229,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nown = nown;
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
-    lp_.S.resize(lp_.nloc * nvar);
-    lp_.q.resize(lp_.nloc * kNq);  // the ghosts' come whole from their owners below
+    ResizeTight(lp_.S, lp_.nloc * nvar);
+    ResizeTight(lp_.q, lp_.nloc * kNq);  // the ghosts' come whole from their owners below
     std::fill(lp_.q.begin(), lp_.q.begin() + nown * kNq, 0.0);
     std::copy(u, u + nown * nvar, lp_.S.begin());
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
@@ -308,7 +313,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     }
     if (compact) {
       CopyActive(true, 0);
-      lp_.curlv.resize(nown);
+      ResizeTight(lp_.curlv, nown);
       for (PetscInt c = 0; c < lc_.nown; ++c) lp_.curlv[perm_[c]] = lc_.curlv[c];
     }
     hmax = 0;
@@ -363,10 +368,10 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       a[aDlnhDt] = lp_.Q(p, qDivv) / par_.dim;
       a[aTh] = t_rhs_;
     }
-    if (!compact) {
-      divv_last_.resize(nown);
-      cs_last_.resize(nown);
-      h_last_.resize(nown);
+    if (!compact && par_.av_switch == AvSwitch::CD10) {  // (individual steps refuse cd10)
+      ResizeTight(divv_last_, nown);
+      ResizeTight(cs_last_, nown);
+      ResizeTight(h_last_, nown);
       for (PetscInt p = 0; p < nown; ++p) {
         divv_last_[p] = lp_.Q(p, qDivv);
         cs_last_[p] = lp_.Q(p, qCs);
@@ -376,10 +381,10 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(PetscLogStagePush(ev.stage_force));
     PetscCall(PetscLogEventBegin(ev.force, 0, 0, 0, 0));
     ForceResult fres;
-    divB_last_.assign(nact, 0.0);
-    dt_each_.resize(nact);
+    AssignTight(divB_last_, nact, 0.0);
+    ResizeTight(dt_each_, nact);
     // the active set's rates, scattered to their particles below (the others keep theirs)
-    if (compact) rates_c_.assign(nact * nvar, 0.0);
+    if (compact) AssignTight(rates_c_, nact * nvar, 0.0);
     PetscReal *Lrates = compact ? rates_c_.data() : rates;
     PetscCall(ForcePass(par_, lay_, nl_, L, Lrates, &fres, divB_last_.data(), dt_each_.data()));
     divB_valid_ = !compact && par_.mhd.on && par_.mhd.formulation == Formulation::B ? PETSC_TRUE : PETSC_FALSE;
@@ -549,24 +554,32 @@ PetscErrorCode Rhs::ComputeFresh(PetscReal t, Vec U, Vec F) {
   PetscFunctionReturn(0);
 }
 
-// Saitoh & Makino (2009) time-step limiter over the pairs of the last evaluation's list: for each
-// particle i it evaluated and each neighbour j, need_i >= k_j - gap and need_j >= k_i - gap (k: the
-// bin index of each owned particle, need: owned, raised in place; ghosts' bounds go to their owners).
+// Saitoh & Makino (2009) time-step limiter over the pairs of the last evaluation: for each particle
+// i it evaluated and each neighbour j within the kernel support (r_ij < R max(h_i, h_j), not the
+// list's skin, so that no bin depends on the list's reach), need_i >= k_j - gap and
+// need_j >= k_i - gap (k: the bin index of each owned particle, need: owned, raised in place;
+// ghosts' bounds go to their owners).
 PetscErrorCode Rhs::NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, PetscReal *need_owned) {
   PetscFunctionBegin;
   const PetscInt nown = lp_.nown, nloc = lp_.nloc;
   std::vector<PetscReal> &k = bin_k_;
   std::vector<PetscInt> &need = bin_need_;
-  k.resize(nloc);
-  need.assign(nloc, -1);
+  ResizeTight(k, nloc);
+  AssignTight(need, nloc, (PetscInt)-1);
   std::copy_n(k_owned, nown, k.begin());
   PetscCall(halo_.Bcast(1, k.data(), -1));
   const LocalParticles &L = last_compact_ ? lc_ : lp_;
   auto full = [&](PetscInt c) { return last_compact_ ? perm_[c] : c; };
   const PetscInt *nb = nl_.Data();
+  const PetscReal R2 = kernels::Radius(par_.kernel) * kernels::Radius(par_.kernel);
   for (PetscInt c = 0; c < L.nown; ++c) {
     const PetscInt i = full(c);
+    const PetscReal *xi = L.X(c), hi = L.Q(c, qH);
     for (PetscInt m = nl_.Begin(c); m < nl_.End(c); ++m) {
+      const PetscReal *xj = L.X(nb[m]), hij = std::max(hi, L.Q(nb[m], qH));
+      PetscReal r2 = 0;
+      for (int d = 0; d < par_.dim; ++d) r2 += (xi[d] - xj[d]) * (xi[d] - xj[d]);
+      if (r2 >= R2 * hij * hij) continue;
       const PetscInt j = full(nb[m]);
       need[i] = std::max(need[i], (PetscInt)(k[j] - gap));
       need[j] = std::max(need[j], (PetscInt)(k[i] - gap));

@@ -81,7 +81,7 @@ class Rhs {
   LocalParticles &Local() { return lp_; }
   const NeighbourList &List() const { return nl_; }
   const Halo &Ghosts() const { return halo_; }
-  // Owned div v, sound speed and h of the last evaluation (Cullen-Dehnen switch update).
+  // Owned div v, sound speed and h of the last evaluation (-av_switch cd10: its switch update).
   const std::vector<PetscReal> &DivvLast() const { return divv_last_; }
   const std::vector<PetscReal> &CsLast() const { return cs_last_; }
   const std::vector<PetscReal> &HLast() const { return h_last_; }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/tight.hpp"
+
 namespace spmhd {
 
 namespace {
@@ -176,7 +178,7 @@ PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const Nei
 PetscErrorCode DensityPass(const Params &par, const StateLayout &lay, const NeighbourList &nl, PetscReal skin, LocalParticles &lp,
                            DensityResult *res) {
   PetscFunctionBegin;
-  if ((PetscInt)lp.curlv.size() < lp.nown) lp.curlv.resize(lp.nown);
+  if ((PetscInt)lp.curlv.size() < lp.nown) ResizeTight(lp.curlv, lp.nown);
   if (par.mhd.on && par.mhd.ar == ArSwitch::TP13 && par.mhd.formulation == Formulation::B) {  // potentials: mhd/potentials.cpp
     PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return DensityPassT<decltype(k), true>(par, lay, nl, skin, lp, res); }));
   } else {

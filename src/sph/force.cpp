@@ -25,7 +25,8 @@ inline PetscReal SubtractWeight(const MhdParams &mp, PetscReal P, PetscReal B2) 
 // Each pair once (symmetric): the pass visits the pair (i, j) of two owned particles from the
 // smaller index and adds both sides, i's with m_j and j's with m_i (every pair term below is
 // antisymmetric or symmetric under i <-> j); a ghost j gets no share (its owner adds it). The
-// sums per particle go into Acc, and the rates are formed from them once every pair is done.
+// sums per particle go into their rate slots (acceleration, du/dt, induction) and into Acc (the
+// rest), and the rates are formed from them once every pair is done.
 template <class K, bool MHD, bool INDUCTION>
 PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
                           PetscReal *rates, ForceResult *res, PetscReal *divBout, PetscReal *dt_each) {
@@ -53,14 +54,25 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     pf[j] = {hinv, sigma * IntPow(hinv, dim + 1), Oinv * rhoinv, Oinv * rhoinv * rhoinv, Oinv};
   }
   // Pair sums of an owned particle: acceleration, du/dt, the largest signal speed; MHD: induction,
-  // div B (difference form), grad psi, the subtraction sum and the artificial resistivity.
-  struct Acc {
+  // div B (difference form), grad psi, the subtraction sum and the artificial resistivity. The
+  // sums from the pairs visited from i (Share) go, with those from earlier particles, into the
+  // rate slots of i for the acceleration (iv), du/dt (iu) and the induction (iB), and into Acc for
+  // the others: Acc is all the pass allocates per particle.
+  struct Share {
     PetscReal a[3], du, vsig, dB[3], dBres[3], gpsi[3], divB, sdiv;
+  };
+  struct Acc {
+    PetscReal vsig, dBres[3], gpsi[3], divB, sdiv;
   };
   std::vector<Acc> acc(nown);
   for (PetscInt i = 0; i < nown; ++i) {
     acc[i] = Acc{};
     acc[i].vsig = lp.Q(i, qVsig);
+    PetscReal *Fi = rates + i * nvar;
+    for (int d = 0; d < 3; ++d) Fi[lay.iv + d] = 0;
+    if (adiabatic) Fi[iu] = 0;
+    if (INDUCTION)
+      for (int d = 0; d < 3; ++d) Fi[lay.iB + d] = 0;
   }
   for (PetscInt i = 0; i < nown; ++i) {
     const bool to_i = lp.Q(i, qFlag) == 0;  // boundary particles get no rates but act on others
@@ -68,7 +80,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP), vfi = lp.Q(i, qVsig), mi = lp.Q(i, qM);
     const PetscReal alphai = lp.Q(i, qAlpha), ui = adiabatic ? xi[iu] : 0;
     const PetscReal hinvi = pf[i].hinv, faci = pf[i].fac, rhoOi = pf[i].rhoO, rhoO2i = pf[i].rhoO2;
-    Acc s{};  // i's share of the pairs visited from i
+    Share s{};  // i's share of the pairs visited from i
     s.vsig = vfi;
     const PetscReal *Bi = MHD ? lp.Bv(i) : nullptr;
     const PetscReal B2i = MHD ? Bi[0] * Bi[0] + Bi[1] * Bi[1] + Bi[2] * Bi[2] : 0;
@@ -105,21 +117,22 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       const PetscReal pi_ = (Pi + qi) * rhoO2i, pj_ = (Pj + qj) * rhoO2j;
       const PetscReal G = pi_ * Fwi + pj_ * Fwj;  // dv_i/dt -= m_j G r_hat, dv_j/dt += m_i G r_hat
       Acc *sj = to_j ? &acc[j] : nullptr;
+      PetscReal *aj = to_j ? rates + j * nvar + lay.iv : nullptr, *duj = to_j && adiabatic ? rates + j * nvar + iu : nullptr;
       s.vsig = std::max(s.vsig, vsig);
       for (int d = 0; d < 3; ++d) s.a[d] -= mj * G * rhat[d];
       if (sj) {
         sj->vsig = std::max(sj->vsig, vsig);
-        for (int d = 0; d < 3; ++d) sj->a[d] += mi * G * rhat[d];
+        for (int d = 0; d < 3; ++d) aj[d] += mi * G * rhat[d];
       }
       if (adiabatic) {
         s.du += mj * pi_ * vdotr * Fwi;
-        if (sj) sj->du += mi * pj_ * vdotr * Fwj;
+        if (sj) *duj += mi * pj_ * vdotr * Fwj;
         if (alpha_u > 0) {
           const PetscReal uj = xj[iu];
           const PetscReal vsigu = std::sqrt(std::fabs(Pi - Pj) * 2.0 / (rhoi + rhoj));
           const PetscReal C = alpha_u * vsigu * (ui - uj) * 0.5 * (Fwi * rhoOi + Fwj * rhoOj);
           s.du += mj * C;
-          if (sj) sj->du -= mi * C;
+          if (sj) *duj -= mi * C;
         }
       }
       if constexpr (MHD) {
@@ -133,7 +146,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
         for (int d = 0; d < 3; ++d) {
           const PetscReal X = wi * (Bi[d] * Bir - 0.5 * B2i * rhat[d]) + wj * (Bj[d] * Bjr - 0.5 * B2j * rhat[d]);
           s.a[d] += mj * X;
-          if (sj) sj->a[d] -= mi * X;
+          if (sj) aj[d] -= mi * X;
         }
         // Borve subtraction: sum_j m_j [B_i.r F_i/(Omega_i rho_i^2) + B_j.r F_j/(Omega_j rho_j^2)]
         const PetscReal Y = wi * Bir + wj * Bjr;
@@ -149,7 +162,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
         if (lagrangian)
           for (int d = 0; d < 3; ++d) {
             s.dB[d] += mj * Fwi * (dv[d] * Bir - Bi[d] * vdotr);
-            if (sj) sj->dB[d] += mi * Fwj * (dv[d] * Bjr - Bj[d] * vdotr);
+            if (sj) rates[j * nvar + lay.iB + d] += mi * Fwj * (dv[d] * Bjr - Bj[d] * vdotr);
           }
         // div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad W(h_i); (B_j - B_i).r_ji = (B_i - B_j).r
         s.divB += mj * Fwi * (Bir - Bjr);
@@ -189,19 +202,20 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
           }
           if (adiabatic) {
             s.du -= 0.25 * mj * S * dB2 * mu0inv;
-            if (sj) sj->du -= 0.25 * mi * S * dB2 * mu0inv;
+            if (sj) *duj -= 0.25 * mi * S * dB2 * mu0inv;
           }
         }
       }
     }
     Acc &ai = acc[i];
+    PetscReal *Fi = rates + i * nvar;
     for (int d = 0; d < 3; ++d) {
-      ai.a[d] += s.a[d];
-      ai.dB[d] += s.dB[d];
+      Fi[lay.iv + d] += s.a[d];
+      if (INDUCTION) Fi[lay.iB + d] += s.dB[d];
       ai.dBres[d] += s.dBres[d];
       ai.gpsi[d] += s.gpsi[d];
     }
-    ai.du += s.du;
+    if (adiabatic) Fi[iu] += s.du;
     ai.divB += s.divB;
     ai.sdiv += s.sdiv;
     ai.vsig = std::max(ai.vsig, s.vsig);
@@ -209,6 +223,13 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   ForceResult r;
   for (PetscInt i = 0; i < nown; ++i) {
     PetscReal *Fi = rates + i * nvar;
+    // The pair sums held in the rate slots, before the slots get the rates.
+    PetscReal sa[3], sdB[3];
+    for (int d = 0; d < 3; ++d) {
+      sa[d] = Fi[lay.iv + d];
+      sdB[d] = INDUCTION ? Fi[lay.iB + d] : 0;
+    }
+    const PetscReal sdu = adiabatic ? Fi[iu] : 0;
     for (PetscInt k = 0; k < nvar; ++k) Fi[k] = 0;
     if (lp.Q(i, qFlag) != 0) {  // boundary particle: moves with its fixed velocity, nothing else changes
       for (int d = 0; d < dim; ++d) Fi[lay.ix + d] = lp.X(i)[3 + d];
@@ -218,12 +239,12 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     const Acc &s = acc[i];
     const PetscReal *vi = lp.X(i) + 3;
     const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP);
-    PetscReal vsigmax = s.vsig, du = s.du, vsig_own = s.vsig;  // vsig_own: without c_h when nothing is cleaned
+    PetscReal vsigmax = s.vsig, du = sdu, vsig_own = s.vsig;  // vsig_own: without c_h when nothing is cleaned
     for (int d = 0; d < 3; ++d) {
       // Inactive axes: positions stay at 0 while v and B keep 3 components (2.5D MHD); the
       // hydro force has no component there, the magnetic tension may.
       Fi[lay.ix + d] = (d < dim) ? vi[d] : 0.0;
-      Fi[lay.iv + d] = s.a[d];
+      Fi[lay.iv + d] = sa[d];
     }
     if constexpr (MHD) {
       const PetscReal *Bi = lp.Bv(i);
@@ -238,7 +259,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       const PetscReal psii = cleaning ? lp.psi[i] : 0;
       const PetscReal norm = -pf[i].rhoO;  // -1/(Omega_i rho_i)
       PetscReal dBdt[3];
-      for (int d = 0; d < 3; ++d) dBdt[d] = norm * s.dB[d] - s.gpsi[d] + 0.5 * rhoi * s.dBres[d];
+      for (int d = 0; d < 3; ++d) dBdt[d] = norm * sdB[d] - s.gpsi[d] + 0.5 * rhoi * s.dBres[d];
       const PetscReal divB = norm * s.divB;
       if (divBout) divBout[i] = divB;
       if (mp.induction == Induction::B) {

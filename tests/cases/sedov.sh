@@ -22,9 +22,11 @@
 #  - particle evaluations: individual 7.83e5 against 2.87e6 for the global step at nx 32;
 #    asserted at least 3 times fewer;
 #  - without the Saitoh & Makino limiter (-ts_leapfrog_limiter 0, nx 32) the shock runs into
-#    particles still on steps of up to a whole block: the radius comes out 2.9% long, the L1 0.255,
-#    and the total energy changes by 0.25 (1.7e-3 with it); asserted: radius off by more than 2%,
-#    energy error above 5e-2.
+#    particles still on steps of up to a whole block: the total energy changes by 0.18 (1.7e-3
+#    with it), the L1 is 0.233 (0.190 with it, 1.23 times) and the radius comes out 1.7% long
+#    (-0.6% with it); asserted: energy error above 5e-2 and L1 at least 1.15 times the limited
+#    run's. (The limiter and the start bins count the neighbours inside the kernel support, so
+#    neither depends on -sph_skin: the same run at skin 0.03 and 0.1 agrees to the last digit.)
 # The exact profile written by -reference sedov is checked too: outermost bin with rho > rho0 at r_s
 # (to a bin of 5e-6), and in a profile of 1e5 bins ending at r_s the last bin (lambda = 1 - 5e-6) has the
 # strong-shock density 4 rho0 ((gamma+1)/(gamma-1)) to 1e-3 (measured 2.4e-4).
@@ -63,8 +65,9 @@ check "particle evaluations global / individual [nx 32]" "$(awk -v a=${NEV[glob3
 run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 32 -ts_leapfrog_limiter 0 -output_dir $W/nolim
 check "energy error without the limiter [nx 32]" "$(awk -F, 'NR==2{e0=$7} END{d=($7-e0)/e0; print d<0?-d:d}' $W/nolim/diagnostics.csv)" ">" 5e-2
 run $R $W/nolim --profile r -field rho -profile_npts 100 -profile_rmax 0.5 -o $W/nolim/sph.csv
-check "|r_peak / r_s - 1| without the limiter [nx 32]" "$(awk -F, -v rs=$RS 'NR>1{k=NR-1; r[k]=$1; y[k]=$2; if(y[k]>y[kp]+0) kp=k}
-  END{off=0.5*(y[kp-1]-y[kp+1])/(y[kp-1]-2*y[kp]+y[kp+1]); d=(r[kp]+off*(r[2]-r[1]))/rs-1; print d<0?-d:d}' $W/nolim/sph.csv)" ">" 0.02
+run $R $W/nolim --profile r -field rho -profile_npts 100 -profile_rmax 0.5 -reference sedov -o $W/nolim/exact.csv
+l1nolim=$(paste -d, $W/nolim/sph.csv $W/nolim/exact.csv | awk -F, 'NR>1 && $3>0{a=$2-$5; l1+=a<0?-a:a; n++} END{printf "%.6f", l1/n}')
+check "L1(rho) without the limiter / with it [nx 32]" "$(awk -v a=$l1nolim -v b=${L1[ind32]} 'BEGIN{print a/b}')" ">=" 1.15
 # The exact profile: in 1e5 bins to r = 0.5 the outermost bin with rho > rho0 is the one holding
 # r_s, and a profile of 1e5 bins ending at r_s has the strong-shock density 4 rho0 in its last bin.
 run $R $W/ind32 --profile r -field rho -profile_npts 100000 -profile_rmax 0.5 -reference sedov -o $W/shock.csv
