@@ -2,7 +2,10 @@
 
 #include <petsc/private/tsimpl.h>
 
+#include <vector>
+
 #include "core/guards.hpp"
+#include "core/tight.hpp"
 
 namespace spmhd {
 
@@ -11,13 +14,15 @@ namespace {
 struct TSLeapfrog {
   PetscInt nvar = 0, ix = 0, iv = 3, dim = 3;  // dim: the drifted position axes (inactive axes stay put)
   Vec rate = nullptr;  // F_n, not owned
-  Vec work = nullptr;  // y_{1/2}
+  // y_{n+1/2} of the components that are kicked (all but the positions): nvar - 3 per particle,
+  // not a whole state Vec.
+  std::vector<PetscScalar> half;
 };
 
 PetscErrorCode TSReset_Leapfrog(TS ts) {
   PetscFunctionBegin;
   auto *lf = (TSLeapfrog *)ts->data;
-  PetscCall(VecDestroy(&lf->work));
+  std::vector<PetscScalar>().swap(lf->half);
   PetscFunctionReturn(0);
 }
 
@@ -35,7 +40,6 @@ PetscErrorCode TSSetUp_Leapfrog(TS ts) {
   PetscFunctionBegin;
   auto *lf = (TSLeapfrog *)ts->data;
   PetscCheck(lf->nvar > 0, PetscObjectComm((PetscObject)ts), PETSC_ERR_ORDER, "TSLeapfrogSetLayout() must be called first");
-  PetscCall(VecDuplicate(ts->vec_sol, &lf->work));
   PetscFunctionReturn(0);
 }
 
@@ -46,40 +50,38 @@ PetscErrorCode TSStep_Leapfrog(TS ts) {
   const PetscReal dt = ts->time_step, t = ts->ptime;
   PetscInt n;
   PetscCall(VecGetLocalSize(ts->vec_sol, &n));
-  const PetscInt np = n / lf->nvar, nv = lf->nvar, ix = lf->ix, iv = lf->iv, dim = lf->dim;
-  VecArray ya, yha, Fa;
+  const PetscInt np = n / lf->nvar, nv = lf->nvar, ix = lf->ix, iv = lf->iv, dim = lf->dim, nk = nv - 3;
+  // slot of state component k among the kicked ones (the positions ix..ix+2 are skipped)
+  auto kslot = [ix](PetscInt k) { return k < ix ? k : k - 3; };
+  ResizeTight(lf->half, (size_t)(np * nk));
+  VecArray ya, Fa;
   PetscCall(TSPreStage(ts, t));
   PetscCall(ya.Get(ts->vec_sol));
-  PetscCall(yha.Get(lf->work));
   PetscCall(Fa.Get(lf->rate));
-  PetscScalar *y = ya.data(), *yh = yha.data(), *F = Fa.data();
+  PetscScalar *y = ya.data(), *F = Fa.data();
   for (PetscInt p = 0; p < np; ++p) {
-    PetscScalar *s = y + p * nv, *h = yh + p * nv;
+    PetscScalar *s = y + p * nv, *h = lf->half.data() + p * nk;
     const PetscScalar *f = F + p * nv;
-    for (PetscInt k = 0; k < nv; ++k) h[k] = s[k] + 0.5 * dt * f[k];             // kick
-    for (PetscInt d = 0; d < 3; ++d) h[ix + d] = s[ix + d] + (d < dim ? dt * h[iv + d] : 0);  // drift
     for (PetscInt k = 0; k < nv; ++k)
-      if (k < ix || k >= ix + 3) s[k] = h[k] + 0.5 * dt * f[k];                   // predictor
-    for (PetscInt d = 0; d < 3; ++d) s[ix + d] = h[ix + d];
+      if (k < ix || k >= ix + 3) h[kslot(k)] = s[k] + 0.5 * dt * f[k];             // kick
+    for (PetscInt d = 0; d < 3; ++d) s[ix + d] = s[ix + d] + (d < dim ? dt * h[kslot(iv + d)] : 0);  // drift
+    for (PetscInt k = 0; k < nv; ++k)
+      if (k < ix || k >= ix + 3) s[k] = h[kslot(k)] + 0.5 * dt * f[k];             // predictor
   }
   PetscCall(Fa.Restore());
-  PetscCall(yha.Restore());
   PetscCall(ya.Restore());
   PetscCall(TSComputeRHSFunction(ts, t + dt, ts->vec_sol, lf->rate));
   PetscCall(ya.Get(ts->vec_sol));
-  PetscCall(yha.Get(lf->work));
   PetscCall(Fa.Get(lf->rate));
   y = ya.data();
-  yh = yha.data();
   F = Fa.data();
   for (PetscInt p = 0; p < np; ++p) {
-    PetscScalar *s = y + p * nv, *h = yh + p * nv;
-    const PetscScalar *f = F + p * nv;
+    PetscScalar *s = y + p * nv;
+    const PetscScalar *h = lf->half.data() + p * nk, *f = F + p * nv;
     for (PetscInt k = 0; k < nv; ++k)
-      if (k < ix || k >= ix + 3) s[k] = h[k] + 0.5 * dt * f[k];                   // kick
+      if (k < ix || k >= ix + 3) s[k] = h[kslot(k)] + 0.5 * dt * f[k];             // kick
   }
   PetscCall(Fa.Restore());
-  PetscCall(yha.Restore());
   PetscCall(ya.Restore());
   PetscCall(TSPostStage(ts, t, 0, &ts->vec_sol));
   ts->ptime += dt;
