@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 
 #include "core/events.hpp"
 #include "core/guards.hpp"
@@ -90,6 +91,19 @@ struct RestartAccess {
     PetscFunctionReturn(0);
   }
 };
+
+// Snapshot field `name`: components first .. first+ncomp-1 of a particle-major array with `stride`
+// values per particle (a is NULL where the rank has no particles).
+io::FieldView StridedView(const char *name, int ncomp, const PetscReal *a, PetscInt first, PetscInt stride) {
+  return {name, ncomp, a ? a + first : nullptr, "particles", (int)stride};
+}
+
+// Snapshot field u: the state's slot, or n zeros (held in *zero) without an energy equation.
+io::FieldView InternalEnergy(const StateLayout &lay, PetscInt n, const PetscReal *state, std::vector<PetscReal> *zero) {
+  if (lay.iu >= 0) return StridedView("u", 1, state, lay.iu, lay.nvar);
+  zero->assign(n, 0);
+  return {"u", 1, zero->data()};
+}
 
 PetscErrorCode MakeDir(MPI_Comm comm, const std::string &dir) {
   PetscFunctionBegin;
@@ -309,68 +323,51 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
   VecArrayRead ua;
   PetscCall(ua.Get(U));
   const PetscScalar *u = ua.data();
-  std::vector<PetscReal> x(3 * n), v(3 * n), m(n), h(n), rho(n), uu(n), P(n);
-  for (PetscInt p = 0; p < n; ++p) {
-    for (int d = 0; d < 3; ++d) {
-      x[3 * p + d] = u[p * nv + lay_.ix + d];
-      v[3 * p + d] = u[p * nv + lay_.iv + d];
-    }
-    m[p] = lp.Q(p, qM);
-    h[p] = lp.Q(p, qH);
-    rho[p] = lp.Q(p, qRho);
-    uu[p] = lay_.iu >= 0 ? u[p * nv + lay_.iu] : 0;
-    P[p] = lp.Q(p, qP);
-  }
+  const PetscReal *q = lp.q.data();
   RestartAccess ra;
   PetscCall(ra.Get(store_.swarm));
-  std::vector<io::FieldView> fields = {{"x", 3, x.data()}, {"v", 3, v.data()},   {"m", 1, m.data()},
-                                       {"h", 1, h.data()}, {"rho", 1, rho.data()}, {"u", 1, uu.data()},
-                                       {"P", 1, P.data()}};
+  // Views of the state (nv values per particle) and of the density-pass quantities (kNq per
+  // particle) where a field is stored; arrays only for the fields computed here.
+  std::vector<PetscReal> zero;
+  std::vector<io::FieldView> fields = {StridedView("x", 3, u, lay_.ix, nv),   StridedView("v", 3, u, lay_.iv, nv),
+                                       StridedView("m", 1, q, qM, kNq),       StridedView("h", 1, q, qH, kNq),
+                                       StridedView("rho", 1, q, qRho, kNq),   InternalEnergy(lay_, n, u, &zero),
+                                       StridedView("P", 1, q, qP, kNq)};
   // MHD: B, div B, curl B, h|div B|/|B|, the artificial resistivity and psi (physical units).
-  std::vector<PetscReal> B, divB, curlB, err, alphaB, psi;
+  std::vector<PetscReal> divB, curlB, err;
   if (par_.mhd.on) {
-    B.assign(lp.B.begin(), lp.B.begin() + 3 * n);
     divB.resize(n);
     curlB.resize(3 * n);
     err.resize(n);
     PetscCall(MhdDivCurlB(par_, rhs_.List(), lp, divB.data(), curlB.data()));
     for (PetscInt p = 0; p < n; ++p) {
-      const PetscReal Bm = std::sqrt(B[3 * p] * B[3 * p] + B[3 * p + 1] * B[3 * p + 1] + B[3 * p + 2] * B[3 * p + 2]);
-      err[p] = Bm > 0 ? h[p] * std::fabs(divB[p]) / Bm : 0;
+      const PetscReal *B = lp.Bv(p);
+      const PetscReal Bm = std::sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]);
+      err[p] = Bm > 0 ? lp.Q(p, qH) * std::fabs(divB[p]) / Bm : 0;
     }
-    fields.push_back({"B", 3, B.data()});
+    fields.push_back({"B", 3, lp.B.data()});
     fields.push_back({"divB", 1, divB.data()});
     fields.push_back({"curlB", 3, curlB.data()});
     fields.push_back({"divB_err", 1, err.data()});
-    if (par_.mhd.ar == ArSwitch::TP13 && par_.mhd.formulation == Formulation::B) {
-      alphaB.resize(n);
-      for (PetscInt p = 0; p < n; ++p) alphaB[p] = lp.Q(p, qAlphaB);
-      fields.push_back({"alphaB", 1, alphaB.data()});
-    }
-    if (lay_.ipsi >= 0) {
-      psi.assign(lp.psi.begin(), lp.psi.begin() + n);
-      fields.push_back({"psi", 1, psi.data()});
-    }
+    if (par_.mhd.ar == ArSwitch::TP13 && par_.mhd.formulation == Formulation::B)
+      fields.push_back(StridedView("alphaB", 1, q, qAlphaB, kNq));
+    if (lay_.ipsi >= 0) fields.push_back({"psi", 1, lp.psi.data()});
   }
   // Potentials at the particle positions: A = (B_ext x x)/2 + A', phi; alpha = G_alpha.x + alpha', beta likewise.
-  std::vector<PetscReal> A, phi, ealpha, ebeta;
+  std::vector<PetscReal> A, ealpha, ebeta;
   const PotentialBackground &bg = par_.mhd.bg;
   if (lay_.iA >= 0) {
     A.resize(3 * n);
-    for (PetscInt p = 0; p < n; ++p) MhdFullVectorPotential(bg, &x[3 * p], u + p * nv + lay_.iA, &A[3 * p]);
+    for (PetscInt p = 0; p < n; ++p) MhdFullVectorPotential(bg, u + p * nv + lay_.ix, u + p * nv + lay_.iA, &A[3 * p]);
     fields.push_back({"A", 3, A.data()});
   }
-  if (lay_.iphi >= 0) {
-    phi.resize(n);
-    for (PetscInt p = 0; p < n; ++p) phi[p] = u[p * nv + lay_.iphi];
-    fields.push_back({"phi", 1, phi.data()});
-  }
+  if (lay_.iphi >= 0) fields.push_back(StridedView("phi", 1, u, lay_.iphi, nv));
   if (lay_.iealpha >= 0) {
     ealpha.resize(n);
     ebeta.resize(n);
     for (PetscInt p = 0; p < n; ++p) {
-      ealpha[p] = MhdFullEulerPotential(bg.Galpha, &x[3 * p], u[p * nv + lay_.iealpha]);
-      ebeta[p] = MhdFullEulerPotential(bg.Gbeta, &x[3 * p], u[p * nv + lay_.iebeta]);
+      ealpha[p] = MhdFullEulerPotential(bg.Galpha, u + p * nv + lay_.ix, u[p * nv + lay_.iealpha]);
+      ebeta[p] = MhdFullEulerPotential(bg.Gbeta, u + p * nv + lay_.ix, u[p * nv + lay_.iebeta]);
     }
     fields.push_back({"alpha_euler", 1, ealpha.data()});
     fields.push_back({"beta_euler", 1, ebeta.data()});
@@ -411,24 +408,14 @@ PetscErrorCode Output::WriteCrash(std::string *path) {
   PetscCall(mass.Get(store_.swarm, fields::kMass));
   PetscCall(ra.Get(store_.swarm));
   const PetscReal *aux = ra.aux.data();
-  std::vector<PetscReal> x(3 * n), v(3 * n), h(n), uu(n), rho;
-  for (PetscInt p = 0; p < n; ++p) {
-    for (int d = 0; d < 3; ++d) {
-      x[3 * p + d] = state[p * nv + lay_.ix + d];
-      v[3 * p + d] = state[p * nv + lay_.iv + d];
-    }
-    h[p] = aux[p * kNaux + aH];
-    uu[p] = lay_.iu >= 0 ? state[p * nv + lay_.iu] : 0;
-  }
-  std::vector<io::FieldView> all = {{"x", 3, x.data()}, {"v", 3, v.data()}, {"m", 1, mass.data()}, {"h", 1, h.data()}, {"u", 1, uu.data()}};
+  std::vector<PetscReal> zero;
+  std::vector<io::FieldView> all = {StridedView("x", 3, state.data(), lay_.ix, nv), StridedView("v", 3, state.data(), lay_.iv, nv),
+                                    {"m", 1, mass.data()}, StridedView("h", 1, aux, aH, kNaux),
+                                    InternalEnergy(lay_, n, state.data(), &zero)};
   const LocalParticles &lp = rhs_.Local();
   PetscInt covered = lp.nown == n ? 1 : 0;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &covered, 1, MPIU_INT, MPI_MIN, m_.comm));
-  if (covered) {
-    rho.resize(n);
-    for (PetscInt p = 0; p < n; ++p) rho[p] = lp.Q(p, qRho);
-    all.push_back({"rho", 1, rho.data()});
-  }
+  if (covered) all.push_back(StridedView("rho", 1, lp.q.data(), qRho, kNq));
   std::vector<PetscReal> flagr;
   RestartFields(n, state.data(), aux, ra.rate.data(), ra.flag.data(), &flagr, &all);
   PetscCall(io::WriteSnapshot(m_.comm, *path, Meta(), n, ra.gid.data(), all));
@@ -519,6 +506,7 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
       }
     }
     aux = &aux_padded;
+    sd.fields.erase("restart/aux");  // the padded copy replaces it
   }
   const auto *rate = need("restart/rate", (int)lay_.nvar), *m = need("m", 1), *flag = need("restart/flag", 1);
   PetscCheck(state && aux && rate && m && flag, m_.comm, PETSC_ERR_FILE_UNEXPECTED,
@@ -536,6 +524,9 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
     PetscCheck(gmin == kNoParticle, m_.comm, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: row %lld, %s", file.c_str(), (long long)bad.row,
                bad.Describe().c_str());
   }
+  // Only the restart group and the masses go into the swarm: the output fields are let go before it grows.
+  for (auto it = sd.fields.begin(); it != sd.fields.end();)
+    it = it->first == "m" || it->first.compare(0, 8, "restart/") == 0 ? std::next(it) : sd.fields.erase(it);
   auto R = [&](const std::string &k) {
     auto it = sd.meta.extra_real.find(k);
     return it == sd.meta.extra_real.end() ? 0.0 : it->second;
@@ -560,15 +551,21 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   PetscCheck(m_.cell_min > 0, m_.comm, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: lacks the domain attributes of a spmhd snapshot", file.c_str());
   m_.setup = sd.meta.setup;
   PetscCall(store_.Create(m_.comm, m_.dom, m_.grid_lo, m_.grid_hi, m_.cell_min, lay_.nvar, m_.Prefix()));
-  std::vector<PetscInt> fl(sd.nlocal);
-  for (PetscInt p = 0; p < sd.nlocal; ++p) fl[p] = (PetscInt)(*flag)[p];
-  PetscCall(store_.Add(sd.nlocal, state->data(), sd.ids.data(), m->data(), fl.data(), aux->data()));
+  {
+    std::vector<PetscInt> fl(sd.nlocal);
+    for (PetscInt p = 0; p < sd.nlocal; ++p) fl[p] = (PetscInt)(*flag)[p];
+    PetscCall(store_.Add(sd.nlocal, state->data(), sd.ids.data(), m->data(), fl.data(), aux->data()));
+  }
   PetscInt n;
   PetscCall(store_.LocalSize(&n));
   SwarmField<PetscReal> rt;
   PetscCall(rt.Get(store_.swarm, fields::kRate));
   std::copy(rate->begin(), rate->end(), rt.data() + (n - sd.nlocal) * lay_.nvar);
   PetscCall(rt.Restore());
+  // The swarm holds the particles now: the rows read go before the migration allocates its buffers.
+  sd.fields.clear();
+  std::vector<PetscInt64>().swap(sd.ids);
+  std::vector<PetscReal>().swap(aux_padded);
   PetscCall(st_.Migrate());
   PetscCall(st_.Resume(sd.meta.time, sd.meta.step, R("dt_next")));
   next_output_ = R("next_output");

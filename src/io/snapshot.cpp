@@ -1,5 +1,6 @@
 // Parallel HDF5 particle snapshots: WriteSnapshot redistributes rows by global id and writes every
-// field collectively with hyperslabs (MPI-IO driver), ReadSnapshot reads even row blocks back, and
+// field collectively with hyperslabs (MPI-IO driver), in row batches moved one column at a time so
+// that its buffers do not grow with the field width; ReadSnapshot reads even row blocks back, and
 // WriteXdmf writes the XDMF description (Polyvertex topology) that ParaView/VisIt open.
 #include "io/snapshot.hpp"
 
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <numeric>
 #include <set>
 #include <type_traits>
 #include <utility>
@@ -108,24 +110,35 @@ PetscErrorCode WriteStringAttr(MPI_Comm comm, const std::string &path, hid_t loc
   PetscFunctionReturn(0);
 }
 
-// Create dataset `name` under loc with N rows of ncomp columns (1D when ncomp == 1) and write this
-// rank's contiguous block [start, start+count) collectively.
-PetscErrorCode WriteRows(MPI_Comm comm, const std::string &path, hid_t loc, const std::string &name, hid_t filetype,
-                         hid_t memtype, PetscInt64 nglobal, int ncomp, PetscInt64 start, PetscInt64 count,
-                         const void *buf, hid_t dxpl) {
+// Creates dataset `name` under loc with nglobal rows of ncomp columns (1D when ncomp == 1).
+PetscErrorCode CreateRows(MPI_Comm comm, const std::string &path, hid_t loc, const std::string &name, hid_t filetype,
+                          PetscInt64 nglobal, int ncomp, H5Id *dset) {
   PetscFunctionBegin;
-  const int rank = ncomp == 1 ? 1 : 2;
   const hsize_t fdims[2] = {(hsize_t)nglobal, (hsize_t)ncomp};
-  H5Id fspace(H5Screate_simple(rank, fdims, nullptr), H5Sclose);
+  H5Id fspace(H5Screate_simple(ncomp == 1 ? 1 : 2, fdims, nullptr), H5Sclose);
   SPMHD_H5CALL(comm, PETSC_ERR_LIB, fspace.get(), path, "creating file dataspace for '%s'", name.c_str());
 
   H5Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   SPMHD_H5CALL(comm, PETSC_ERR_LIB, dcpl.get(), path, "creating dataset property list for '%s'", name.c_str());
   SPMHD_H5CALL(comm, PETSC_ERR_LIB, H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), path,
                "setting fill time for '%s'", name.c_str());
-  H5Id dset(H5Dcreate2(loc, name.c_str(), filetype, fspace.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
-  SPMHD_H5CALL(comm, PETSC_ERR_LIB, dset.get(), path, "creating dataset '%s'", name.c_str());
+  H5Id d(H5Dcreate2(loc, name.c_str(), filetype, fspace.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
+  SPMHD_H5CALL(comm, PETSC_ERR_LIB, d.get(), path, "creating dataset '%s'", name.c_str());
+  *dset = std::move(d);
+  PetscFunctionReturn(0);
+}
 
+// Writes this rank's contiguous rows [start, start+count) of dset (made by CreateRows, ncomp columns)
+// collectively from buf (count * ncomp values; a valid pointer even when count is 0).
+PetscErrorCode WriteRows(MPI_Comm comm, const std::string &path, hid_t dset, const std::string &name, hid_t memtype,
+                         PetscInt64 nglobal, int ncomp, PetscInt64 start, PetscInt64 count, const void *buf,
+                         hid_t dxpl) {
+  PetscFunctionBegin;
+  // An empty dataset has no storage to transfer to (nglobal is the same on all ranks, so all skip).
+  if (nglobal == 0) PetscFunctionReturn(0);
+  H5Id fspace(H5Dget_space(dset), H5Sclose);
+  SPMHD_H5CALL(comm, PETSC_ERR_LIB, fspace.get(), path, "getting file dataspace of '%s'", name.c_str());
+  const int rank = ncomp == 1 ? 1 : 2;
   const hsize_t mdims[2] = {(hsize_t)std::max<PetscInt64>(count, 1), (hsize_t)ncomp};
   H5Id mspace(H5Screate_simple(rank, mdims, nullptr), H5Sclose);
   SPMHD_H5CALL(comm, PETSC_ERR_LIB, mspace.get(), path, "creating memory dataspace for '%s'", name.c_str());
@@ -137,13 +150,8 @@ PetscErrorCode WriteRows(MPI_Comm comm, const std::string &path, hid_t loc, cons
     SPMHD_H5CALL(comm, PETSC_ERR_LIB, H5Sselect_none(fspace.get()), path, "selecting no rows of '%s'", name.c_str());
     SPMHD_H5CALL(comm, PETSC_ERR_LIB, H5Sselect_none(mspace.get()), path, "selecting no rows of '%s'", name.c_str());
   }
-  static const double dummy = 0;
-  // An empty dataset has no storage to transfer to (nglobal is the same on all ranks, so all skip).
-  if (nglobal > 0)
-    SPMHD_H5CALL(comm, PETSC_ERR_LIB,
-                 H5Dwrite(dset.get(), memtype, mspace.get(), fspace.get(), dxpl, buf ? buf : &dummy), path,
-                 "writing dataset '%s'", name.c_str());
-  SPMHD_H5CALL(comm, PETSC_ERR_LIB, dset.Close(), path, "closing dataset '%s'", name.c_str());
+  SPMHD_H5CALL(comm, PETSC_ERR_LIB, H5Dwrite(dset, memtype, mspace.get(), fspace.get(), dxpl, buf), path,
+               "writing dataset '%s'", name.c_str());
   PetscFunctionReturn(0);
 }
 
@@ -432,6 +440,7 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
     const std::string key = f.group + "/" + f.name;
     if (f.name.empty() || f.group.empty() || f.name.find('/') != std::string::npos) bad = 1, why = "bad field name";
     else if (f.ncomp < 1) bad = 1, why = "field " + key + " has ncomp < 1";
+    else if (f.stride != 0 && f.stride < f.ncomp) bad = 1, why = "field " + key + " has 0 < stride < ncomp";
     else if (nlocal > 0 && !f.data) bad = 1, why = "field " + key + " has NULL data";
     else if (f.group == "particles" && f.name == "id") bad = 1, why = "field name 'id' is reserved";
     else if (!seen.insert(key).second) bad = 1, why = "duplicate field " + key;
@@ -470,26 +479,22 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
                "WriteSnapshot(%s): particle ids must lie in [0, %" PetscInt64_FMT ")", path.c_str(), nglobal);
   }
 
-  // --- redistribute rows by id into even contiguous blocks (ids first, then one field at a time) ----
-  int width = 0;  // the widest field: one field travels at a time
-  for (const FieldView &f : fields) width = std::max(width, f.ncomp);
+  // --- redistribution plan: rows by id into even contiguous blocks ----------------------------------
+  // Every rank sends its rows in id order, so that the rows bound for one block arrive in row order
+  // and any range of block rows is one run of each send and each receive segment. The ids travel
+  // once; the fields then travel in batches of block rows, one column at a time, so that the buffers
+  // hold about one value per particle whatever the width of the fields.
   PetscInt64 bstart, bcount;
   BlockRange(nglobal, size, rank, &bstart, &bcount);
 
   std::vector<PetscMPIInt> scount(size, 0), sdispl(size, 0), rcount(size, 0), rdispl(size, 0);
-  std::vector<PetscMPIInt> svcount(size), svdispl(size), rvcount(size), rvdispl(size);
-  std::vector<int> owner(nlocal);
-  for (PetscInt i = 0; i < nlocal; ++i) scount[owner[i] = BlockOwner(ids[i], nglobal, size)]++;
+  for (PetscInt i = 0; i < nlocal; ++i) scount[BlockOwner(ids[i], nglobal, size)]++;
   PetscCallMPI(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm));
   {
-    // MPI counts are int: check (collectively) that the value counts fit.
+    // MPI counts are int: check (collectively) that the row counts fit.
     PetscInt64 stot = 0, rtot = 0;
     for (int r = 0; r < size; ++r) stot += scount[r], rtot += rcount[r];
-    int big = (stot * (PetscInt64)std::max(width, 1) > PETSC_MPI_INT_MAX ||
-               rtot * (PetscInt64)std::max(width, 1) > PETSC_MPI_INT_MAX)
-                  ? 1
-                  : 0,
-        anybig = 0;
+    int big = stot > PETSC_MPI_INT_MAX || rtot > PETSC_MPI_INT_MAX ? 1 : 0, anybig = 0;
     PetscCallMPI(MPI_Allreduce(&big, &anybig, 1, MPI_INT, MPI_MAX, comm));
     PetscCheck(!anybig, comm, PETSC_ERR_SUP, "WriteSnapshot(%s): too many particles per rank for MPI int counts",
                path.c_str());
@@ -500,22 +505,18 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
   }
   const PetscMPIInt nrecv = size ? rdispl[size - 1] + rcount[size - 1] : 0;
 
-  // Ids first: the block row of every received record, checked to be a permutation. The fields then
-  // travel one at a time (below), so the buffers hold one field's values, not every field's.
-  std::vector<PetscInt64> sids(std::max<PetscInt>(nlocal, 1)), rids(std::max<PetscMPIInt>(nrecv, 1));
-  std::vector<PetscMPIInt> spos(std::max<PetscInt>(nlocal, 1));  // send slot of local row i
+  // order[j]: the local row in send slot j (ids ascending, hence grouped by the block that owns them).
+  std::vector<PetscMPIInt> order(std::max<PetscInt>(nlocal, 1));
+  std::iota(order.begin(), order.begin() + nlocal, 0);
+  std::sort(order.begin(), order.begin() + nlocal, [ids](PetscMPIInt a, PetscMPIInt b) { return ids[a] < ids[b]; });
+  // rrow[j]: the block row of received record j, from the ids, which are checked to be a permutation
+  // (so the block's ids are bstart, bstart + 1, ... in order).
+  std::vector<PetscMPIInt> rrow(std::max<PetscMPIInt>(nrecv, 1));
   {
-    std::vector<PetscMPIInt> pos(sdispl);
-    for (PetscInt i = 0; i < nlocal; ++i) {
-      spos[i] = pos[owner[i]]++;
-      sids[spos[i]] = ids[i];
-    }
-  }
-  PetscCallMPI(MPI_Alltoallv(sids.data(), scount.data(), sdispl.data(), MPIU_INT64, rids.data(), rcount.data(),
-                             rdispl.data(), MPIU_INT64, comm));
-  std::vector<PetscInt64> bids(std::max<PetscInt64>(bcount, 1));
-  std::vector<PetscInt64> rrow(std::max<PetscMPIInt>(nrecv, 1));  // block row of received record j
-  {
+    std::vector<PetscInt64> sids(std::max<PetscInt>(nlocal, 1)), rids(std::max<PetscMPIInt>(nrecv, 1));
+    for (PetscInt j = 0; j < nlocal; ++j) sids[j] = ids[order[j]];
+    PetscCallMPI(MPI_Alltoallv(sids.data(), scount.data(), sdispl.data(), MPIU_INT64, rids.data(), rcount.data(),
+                               rdispl.data(), MPIU_INT64, comm));
     std::vector<char> filled((size_t)bcount, 0);
     int dup = nrecv == bcount ? 0 : 1;
     for (PetscMPIInt j = 0; j < nrecv && !dup; ++j) {
@@ -525,8 +526,7 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
         break;
       }
       filled[row] = 1;
-      bids[row] = rids[j];
-      rrow[j] = row;
+      rrow[j] = (PetscMPIInt)row; // row < bcount = nrecv, an int
     }
     int anydup = 0;
     PetscCallMPI(MPI_Allreduce(&dup, &anydup, 1, MPI_INT, MPI_MAX, comm));
@@ -534,26 +534,6 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
                "WriteSnapshot(%s): particle ids are not a permutation of 0..%" PetscInt64_FMT " (duplicates)",
                path.c_str(), nglobal - 1);
   }
-  // Field k redistributed into `block` (bcount rows ordered by id).
-  std::vector<PetscReal> svals, rvals, block;
-  auto redistribute = [&](const FieldView &f) -> PetscErrorCode {
-    PetscFunctionBegin;
-    const int nc = f.ncomp;
-    for (int r = 0; r < size; ++r) {
-      svcount[r] = scount[r] * nc;
-      svdispl[r] = sdispl[r] * nc;
-      rvcount[r] = rcount[r] * nc;
-      rvdispl[r] = rdispl[r] * nc;
-    }
-    svals.resize(std::max<size_t>((size_t)nlocal * nc, 1));
-    rvals.resize(std::max<size_t>((size_t)nrecv * nc, 1));
-    block.assign(std::max<size_t>((size_t)bcount * nc, 1), 0);
-    for (PetscInt i = 0; i < nlocal; ++i) std::copy(f.data + (size_t)i * nc, f.data + (size_t)(i + 1) * nc, &svals[(size_t)spos[i] * nc]);
-    PetscCallMPI(MPI_Alltoallv(svals.data(), svcount.data(), svdispl.data(), MPIU_REAL, rvals.data(), rvcount.data(),
-                               rvdispl.data(), MPIU_REAL, comm));
-    for (PetscMPIInt j = 0; j < nrecv; ++j) std::copy(&rvals[(size_t)j * nc], &rvals[(size_t)(j + 1) * nc], &block[(size_t)rrow[j] * nc]);
-    PetscFunctionReturn(0);
-  };
 
   // --- collective HDF5 output ------------------------------------------------------------------------
   H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
@@ -614,15 +594,64 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
     };
     hid_t pg = open_group("particles");
     SPMHD_H5CALL(comm, PETSC_ERR_LIB, pg, path, "creating group /particles");
-    PetscCall(WriteRows(comm, path, pg, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, nglobal, 1, bstart, bcount,
-                        bids.data(), dxpl.get()));
-    for (size_t k = 0; k < fields.size(); ++k) {
-      const FieldView &f = fields[k];
+    {
+      std::vector<PetscInt64> bids(std::max<PetscInt64>(bcount, 1));
+      std::iota(bids.begin(), bids.end(), bstart);
+      H5Id dset;
+      PetscCall(CreateRows(comm, path, pg, "id", H5T_STD_I64LE, nglobal, 1, &dset));
+      PetscCall(WriteRows(comm, path, dset.get(), "id", H5T_NATIVE_INT64, nglobal, 1, bstart, bcount, bids.data(),
+                          dxpl.get()));
+      SPMHD_H5CALL(comm, PETSC_ERR_LIB, dset.Close(), path, "closing dataset 'id'");
+    }
+
+    // A field of ncomp columns goes in batches of `rows(ncomp)` block rows, about one column's worth
+    // of values; every rank takes part in every batch (bmax: the longest block).
+    const PetscInt64 bmax = (nglobal + size - 1) / size;
+    auto rows = [bmax](int ncomp) { return std::max<PetscInt64>((bmax + ncomp - 1) / ncomp, 1); };
+    size_t batch_len = 1; // values in the largest batch, so that its buffer is allocated once
+    for (const FieldView &f : fields) batch_len = std::max(batch_len, (size_t)(rows(f.ncomp) * f.ncomp));
+    std::vector<PetscReal> svals(std::max<PetscInt>(nlocal, 1)), rvals(std::max<PetscMPIInt>(nrecv, 1)),
+        batch(batch_len);
+    std::vector<PetscInt64> rstart(size); // first id of each block
+    for (int r = 0; r < size; ++r) {
+      PetscInt64 n;
+      BlockRange(nglobal, size, r, &rstart[r], &n);
+    }
+    // [slo[r], shi[r]): the batch's run of the send segment to rank r; rlo, rhi: of the receive
+    // segment from rank r; scnt, rcnt: their lengths.
+    std::vector<PetscMPIInt> slo(size), shi(size), scnt(size), rlo(size), rhi(size), rcnt(size);
+    for (const FieldView &f : fields) {
       const hid_t g = open_group(f.group);
       SPMHD_H5CALL(comm, PETSC_ERR_LIB, g, path, "creating group /%s", f.group.c_str());
-      PetscCall(redistribute(f));
-      PetscCall(WriteRows(comm, path, g, f.name, H5T_IEEE_F64LE, RealMemType(), nglobal, f.ncomp, bstart, bcount,
-                          block.data(), dxpl.get()));
+      H5Id dset;
+      PetscCall(CreateRows(comm, path, g, f.name, H5T_IEEE_F64LE, nglobal, f.ncomp, &dset));
+      const int nc = f.ncomp;
+      const size_t stride = f.stride ? f.stride : nc;
+      const PetscInt64 k = rows(nc);
+      shi = sdispl;
+      rhi = rdispl;
+      for (PetscInt64 lo = 0; lo < bmax; lo += k) {
+        for (int r = 0; r < size; ++r) {
+          slo[r] = shi[r];
+          while (shi[r] < sdispl[r] + scount[r] && ids[order[shi[r]]] - rstart[r] < lo + k) ++shi[r];
+          scnt[r] = shi[r] - slo[r];
+          rlo[r] = rhi[r];
+          while (rhi[r] < rdispl[r] + rcount[r] && rrow[rhi[r]] < lo + k) ++rhi[r];
+          rcnt[r] = rhi[r] - rlo[r];
+        }
+        for (int c = 0; c < nc; ++c) {
+          for (int r = 0; r < size; ++r)
+            for (PetscMPIInt j = slo[r]; j < shi[r]; ++j) svals[j] = f.data[order[j] * stride + c];
+          PetscCallMPI(MPI_Alltoallv(svals.data(), scnt.data(), slo.data(), MPIU_REAL, rvals.data(), rcnt.data(),
+                                     rlo.data(), MPIU_REAL, comm));
+          for (int r = 0; r < size; ++r)
+            for (PetscMPIInt j = rlo[r]; j < rhi[r]; ++j) batch[(size_t)(rrow[j] - lo) * nc + c] = rvals[j];
+        }
+        const PetscInt64 count = std::max<PetscInt64>(std::min(bcount - lo, k), 0);
+        PetscCall(WriteRows(comm, path, dset.get(), f.name, RealMemType(), nglobal, nc, bstart + lo, count,
+                            batch.data(), dxpl.get()));
+      }
+      SPMHD_H5CALL(comm, PETSC_ERR_LIB, dset.Close(), path, "closing dataset '%s'", f.name.c_str());
     }
     for (auto &kv : groups)
       SPMHD_H5CALL(comm, PETSC_ERR_LIB, kv.second.Close(), path, "closing group /%s", kv.first.c_str());

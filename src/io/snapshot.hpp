@@ -19,11 +19,12 @@ struct SnapshotMeta {
   std::map<std::string, PetscInt64> extra_int;
 };
 
-struct FieldView { // nlocal*ncomp values, particle-major (x0 y0 z0 x1 y1 z1 ...)
+struct FieldView { // ncomp values per particle, particle-major (x0 y0 z0 x1 y1 z1 ...)
   std::string name;
   int ncomp;
-  const PetscReal *data;
+  const PetscReal *data; // particle i's values at data[i * stride + c], c < ncomp
   std::string group = "particles";
+  int stride = 0; // values from one particle to the next; 0: ncomp (packed rows)
 };
 
 // ids[i]: global id of local row i; the ids over all ranks are exactly 0..N-1 (N = sum of nlocal).

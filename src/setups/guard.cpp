@@ -65,12 +65,13 @@ double MemoryEstimate(const Params &par, PetscInt nvar, PetscInt64 N, PetscMPIIn
   // Neighbours within the search reach R h (1 + skin), h = hfact x spacing: V_dim (R hfact (1+skin))^dim.
   const double r = kernels::Radius(par.kernel) * par.hfact * (1 + par.skin);
   const double nneigh = par.dim == 1 ? 2 * r : (par.dim == 2 ? PETSC_PI * r * r : 4.0 / 3.0 * PETSC_PI * r * r * r);
-  // Per particle: the swarm fields, the local and ghost work arrays and the setup's lists (1536 B +
-  // 160 B per state real) and the neighbour list (6 B per neighbour); per rank 64 MiB (PETSc, MPI)
-  // and the lattice a setup lists whole on every rank (3 reals per particle). Peak RSS per particle
-  // measured on one rank, one RK4 step (the estimate in brackets): 3D lattice M4 2.28 KB (3.12),
-  // 3D lattice Wendland C6 2.79 KB (3.75), 2D lattice 1.94 KB (2.79), 2D Orszag-Tang 3.05 KB (3.43).
-  return (double)N * (1536.0 + 160.0 * (double)nvar + 6.0 * nneigh) + (double)nranks * (64.0 * 1048576.0 + 24.0 * (double)N);
+  // Per particle: 400 B + 110 B per state real (the swarm's state, rate and aux fields, the local
+  // and ghost copies, RK stage vectors) + 5 B per neighbour (the list and its bins); per rank 96 MiB
+  // (PETSc, MPI, HDF5) and the lattice a setup lists whole on every rank (3 reals per particle).
+  // Fitted to the peak RSS of one rank at N = 1e6 (bench/memory.sh, 2026-12-16; the estimate in
+  // brackets): 3D lattice M4, one RK4 step 1.56 KiB (1.64), Wendland C6 2.04 KiB (2.16), 2D
+  // Orszag-Tang RK4 1.71 KiB (1.80), 3D Orszag-Tang slab leapfrog 1.43 KiB (2.00).
+  return (double)N * (400.0 + 110.0 * (double)nvar + 5.0 * nneigh) + (double)nranks * (96.0 * 1048576.0 + 24.0 * (double)N);
 }
 
 PetscErrorCode SetupGuard(SetupContext *sc, const char *options, PetscInt64 N) {
