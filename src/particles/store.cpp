@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 namespace spmhd {
@@ -208,8 +209,11 @@ PetscErrorCode ParticleStore::SortByCell() {
   const bool sorted = std::is_sorted(perm.begin(), perm.end(), less);
   if (!sorted) std::sort(perm.begin(), perm.end(), less);
   if (sorted) PetscFunctionReturn(0);
+  // Each field permuted in place (record p <- record perm[p]), cycle by cycle with one record held
+  // aside: a copy of the field would be the largest allocation of the step (13 doubles per particle
+  // for aux, with the state's freed only after it).
   const char *names[] = {kState, kGid, kMass, kFlag, kAux, kRate};
-  std::vector<char> tmp;
+  std::vector<char> done(n), held;
   for (const char *name : names) {
     PetscInt bs;
     PetscDataType type;
@@ -218,8 +222,22 @@ PetscErrorCode ParticleStore::SortByCell() {
     PetscCall(DMSwarmGetField(swarm, name, &bs, &type, (void **)&a));
     PetscCall(PetscDataTypeGetSize(type, &sz));
     const size_t rec = sz * (size_t)bs;
-    tmp.assign(a, a + rec * (size_t)n);
-    for (PetscInt p = 0; p < n; ++p) std::copy(&tmp[rec * perm[p]], &tmp[rec * perm[p]] + rec, a + rec * p);
+    held.resize(rec);
+    std::fill(done.begin(), done.end(), 0);
+    for (PetscInt p = 0; p < n; ++p) {
+      if (done[p] || perm[p] == p) continue;
+      std::memcpy(held.data(), a + rec * p, rec);
+      for (PetscInt j = p;;) {
+        const PetscInt k = perm[j];
+        done[j] = 1;
+        if (k == p) {
+          std::memcpy(a + rec * j, held.data(), rec);
+          break;
+        }
+        std::memcpy(a + rec * j, a + rec * k, rec);
+        j = k;
+      }
+    }
     PetscCall(DMSwarmRestoreField(swarm, name, &bs, &type, (void **)&a));
   }
   PetscFunctionReturn(0);
