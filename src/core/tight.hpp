@@ -13,6 +13,17 @@ void ResizeTight(std::vector<T> &v, std::size_t n) {
   v.resize(n);
 }
 
+// The same for an array that is written whole after it is sized: growth drops the old contents
+// first instead of copying them, so that old and new are never held together.
+template <class T>
+void ResizeDiscard(std::vector<T> &v, std::size_t n) {
+  if (n > v.capacity()) {
+    std::vector<T>().swap(v);
+    v.reserve(n + n / 32 + 16);
+  }
+  v.resize(n);
+}
+
 template <class T>
 void AssignTight(std::vector<T> &v, std::size_t n, const T &value) {
   if (n > v.capacity()) v.reserve(n + n / 32 + 16);

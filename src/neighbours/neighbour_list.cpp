@@ -11,7 +11,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
                                     const PetscReal *h, PetscReal radius, const PetscReal origin[3],
                                     const PetscReal dacell[3], PetscReal pairs_hint) {
   PetscFunctionBegin;
-  ResizeTight(hbuild_, nloc);
+  ResizeDiscard(hbuild_, nloc);
   std::copy_n(h, nloc, hbuild_.begin());
   dim_ = dim;
   shrink_ = 0;
@@ -33,7 +33,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // whose box lies farther than radius * max(h_i, max h in the bin): exact for the pair criterion
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
   // (hbin_ serves as the scratch copy of h here; it gets the bins' reaches below.)
-  ResizeTight(hbin_, nloc);
+  ResizeDiscard(hbin_, nloc);
   std::copy_n(h, nloc, hbin_.begin());
   std::nth_element(hbin_.begin(), hbin_.begin() + nloc / 2, hbin_.end());
   const PetscReal href = nloc ? std::max(hbin_[nloc / 2], hmax / 3) : hmax;
@@ -60,7 +60,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   };
   // Counting sort of particles into cells, and the largest h of each cell.
   std::vector<PetscInt> &pc = bin_of_;
-  ResizeTight(pc, nloc);
+  ResizeDiscard(pc, nloc);
   AssignTight(cell_start_, ncell + 1, (PetscInt)0);
   AssignTight(cell_hmax_, ncell, (PetscReal)0);
   for (PetscInt p = 0; p < nloc; ++p) {
@@ -71,13 +71,13 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     cell_hmax_[pc[p]] = std::max(cell_hmax_[pc[p]], h[p]);
   }
   for (PetscInt c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  ResizeTight(cell_items_, nloc);
+  ResizeDiscard(cell_items_, nloc);
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
   // Positions (0 on inactive axes) and squared reaches radius^2 h^2 in bin order, one array each:
   // the candidate loops below read them contiguously.
   const PetscReal r2fac = radius * radius;
-  ResizeTight(xbin_, 3 * (size_t)nloc);
+  ResizeDiscard(xbin_, 3 * (size_t)nloc);
   for (PetscInt q = 0; q < nloc; ++q) {
     const PetscInt j = cell_items_[q];
     for (int d = 0; d < 3; ++d) xbin_[d * (size_t)nloc + q] = d < dim ? x[j * stride + d] : 0.0;
@@ -95,7 +95,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // nbr_ keeps its size from the last build, or starts at 15% over the expected pairs; where that
   // is short it grows to the pairs so far plus, for the owned particles still to come, 5% more than
   // the mean so far.
-  if (nbr_.size() < (size_t)(nown * pairs_hint)) ResizeTight(nbr_, (size_t)(1.15 * nown * pairs_hint));
+  if (nbr_.size() < (size_t)(nown * pairs_hint)) ResizeDiscard(nbr_, (size_t)(1.15 * nown * pairs_hint));
   size_t npairs = 0, ncand_max = 0;
   PetscInt ndone = 0;
   // Squared gap along one axis between two bins dc apart.

@@ -229,8 +229,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nown = nown;
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
-    ResizeTight(lp_.S, lp_.nloc * nvar);
-    ResizeTight(lp_.q, lp_.nloc * kNq);  // the ghosts' come whole from their owners below
+    ResizeDiscard(lp_.S, lp_.nloc * nvar);
+    ResizeDiscard(lp_.q, lp_.nloc * kNq);  // the ghosts' come whole from their owners below
     std::fill(lp_.q.begin(), lp_.q.begin() + nown * kNq, 0.0);
     std::copy(u, u + nown * nvar, lp_.S.begin());
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
