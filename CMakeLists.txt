@@ -8,6 +8,19 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# -DSPMHD_NATIVE=ON (default): -march=native, the build machine's instruction set (AVX2 or AVX-512
+# and FMA on current x86): 12% less wall time on the 3D Orszag-Tang slab, the pair loops 15% faster
+# (bench/README.md). Results differ from a portable build at round-off (fused multiply-adds). Such a
+# binary runs only on CPUs with the build machine's instructions: -DSPMHD_NATIVE=OFF builds a
+# portable one (for example where login and compute nodes differ).
+option(SPMHD_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+if(SPMHD_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native SPMHD_HAVE_MARCH_NATIVE)
+  if(SPMHD_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 # -DSPMHD_SANITIZE=ON: AddressSanitizer + UndefinedBehaviorSanitizer on every target of the build
 # (scripts/test.sh --sanitize builds build-sanitize with it); the installed CMake package and
 # spmhd.pc carry the flags, so a program linked against that installation links the runtimes too.

@@ -72,7 +72,7 @@ PetscErrorCode Halo::Build(const ParticleStore &store, PetscInt nown, const Pets
       for (int j = -nimg[1]; j <= nimg[1]; ++j)
         for (int k = -nimg[2]; k <= nimg[2]; ++k) {
           const int ijk[3] = {i, j, k};
-          PetscReal y[3];
+          PetscReal y[3] = {0, 0, 0};
           for (int d = 0; d < 3; ++d) y[d] = xp[d] + (d < dim ? ijk[d] * dom.L(d) : 0.0);
           const bool self_image = (i == 0 && j == 0 && k == 0);
           for (PetscMPIInt r = 0; r < size; ++r) {
