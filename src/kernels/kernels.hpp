@@ -434,6 +434,13 @@ inline double DefaultHfact(Type t) {
   return Dispatch(t, [](auto k) { return decltype(k)::hfact; });
 }
 
+// Neighbours of a particle on a lattice within the search reach R h (1 + skin), h = hfact x
+// spacing: V_dim (R hfact (1 + skin))^dim (sizes the neighbour list and the memory estimate).
+inline double LatticeNeighbours(Type t, double hfact, double skin, int dim) {
+  const double r = Radius(t) * hfact * (1 + skin);
+  return dim == 1 ? 2 * r : dim == 2 ? detail::kPi * r * r : 4.0 / 3.0 * detail::kPi * r * r * r;
+}
+
 inline double Sigma(Type t, int dim) {
   return Dispatch(t, [dim](auto k) { return decltype(k)::sigma(dim); });
 }

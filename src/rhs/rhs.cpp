@@ -111,9 +111,7 @@ PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
   ResizeTight(hbuf_, L.nloc);
   for (PetscInt p = 0; p < L.nloc; ++p) hbuf_[p] = L.Q(p, qH);
   const PetscReal dacell[3] = {store_.CellSize(0), store_.CellSize(1), store_.CellSize(2)};
-  // Expected pairs per particle on a lattice, h = hfact x spacing: V_dim (R hfact (1 + skin))^dim.
-  const PetscReal r = kernels::Radius(par_.kernel) * par_.hfact * (1 + par_.skin);
-  const PetscReal pairs = par_.dim == 1 ? 2 * r : par_.dim == 2 ? PETSC_PI * r * r : 4.0 / 3.0 * PETSC_PI * r * r * r;
+  const PetscReal pairs = kernels::LatticeNeighbours(par_.kernel, par_.hfact, par_.skin, (int)par_.dim);
   PetscCall(nl_.Build((int)par_.dim, L.nown, L.nloc, L.S.data(), L.nvar, hbuf_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
                       grid_lo_.data(), dacell, pairs));
   nl_valid_ = &L == &lp_ ? PETSC_TRUE : PETSC_FALSE;

@@ -62,9 +62,7 @@ PetscInt64 CountSum(PetscInt64 a, PetscInt64 b) {
 }
 
 double MemoryEstimate(const Params &par, PetscInt nvar, PetscInt64 N, PetscMPIInt nranks) {
-  // Neighbours within the search reach R h (1 + skin), h = hfact x spacing: V_dim (R hfact (1+skin))^dim.
-  const double r = kernels::Radius(par.kernel) * par.hfact * (1 + par.skin);
-  const double nneigh = par.dim == 1 ? 2 * r : (par.dim == 2 ? PETSC_PI * r * r : 4.0 / 3.0 * PETSC_PI * r * r * r);
+  const double nneigh = kernels::LatticeNeighbours(par.kernel, par.hfact, par.skin, (int)par.dim);
   // Per particle: 400 B + 110 B per state real (the swarm's state, rate and aux fields, the local
   // and ghost copies, RK stage vectors) + 5 B per neighbour (the list and its bins); per rank 96 MiB
   // (PETSc, MPI, HDF5) and the lattice a setup lists whole on every rank (3 reals per particle).
