@@ -56,6 +56,9 @@ add_library(spmhd_objects OBJECT ${SPMHD_LIB_SOURCES})
 set_target_properties(spmhd_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -fno-semantic-interposition: calls inside the library stay direct (and inlinable) despite -fPIC.
 target_compile_options(spmhd_objects PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-semantic-interposition)
+# The pair loops vectorise: -fno-math-errno lets sqrt become a vector instruction (nothing reads
+# errno), -fopenmp-simd honours their `#pragma omp simd` reductions (no OpenMP runtime).
+target_compile_options(spmhd_objects PRIVATE -fno-math-errno -fopenmp-simd)
 # No MPI C++ bindings (a consumer linking through spmhd.pc must not need libmpi_cxx).
 target_compile_definitions(spmhd_objects PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 add_library(spmhd STATIC $<TARGET_OBJECTS:spmhd_objects>)

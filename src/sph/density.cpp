@@ -9,67 +9,103 @@ namespace spmhd {
 
 namespace {
 
-template <class K>
-struct DensitySums {
-  PetscReal rho, dwdh;  // sum_j m_j W(h), sum_j m_j dW/dh
-  // With GRAD: sum_j g_ij v_ij.x_ij, sum_j g_ij v_ij x x_ij, sum_j g_ij x_ij (b_i - b_j) (tp13), g_ij = m_j |W'(h)| / r.
-  PetscReal divv = 0, curl[3] = {0, 0, 0}, gb[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+// The neighbours of one particle that any h of its iteration can reach (r < R max(h_0, reach)),
+// gathered once into contiguous arrays (r^2, m_j, x_ij, v_ij, b_i - b_j), so that the sums over
+// them, once per Newton iteration, vectorise.
+struct Gathered {
+  PetscInt n = 0, cap = 0;
+  std::vector<PetscReal> buf;
+  PetscReal *r2, *m, *dx[3], *dv[3], *db[3];
+  void Reserve(PetscInt len) {
+    if (len <= cap) return;
+    cap = len;
+    ResizeDiscard(buf, 11 * cap);
+    PetscReal *p = buf.data();
+    r2 = p, m = p + cap;
+    for (int d = 0; d < 3; ++d) dx[d] = p + (2 + d) * cap, dv[d] = p + (5 + d) * cap, db[d] = p + (8 + d) * cap;
+  }
 };
 
-// rho and d rho/dh at trial h for particle i over its list (plus the self term); with GRAD also the
-// velocity (and, with TP13, field) gradient sums at the same h, so the pass that converges needs no
-// second loop.
-template <class K, bool GRAD, bool TP13>
-inline DensitySums<K> Sums(const LocalParticles &lp, const NeighbourList &nl, PetscInt i, PetscReal h, int dim,
-                           PetscReal sigma, PetscInt iB) {
+template <bool TP13>
+inline void Gather(const LocalParticles &lp, const NeighbourList &nl, PetscInt i, PetscReal r2cut, int dim, PetscInt iB, Gathered &g) {
   const PetscReal *xi = lp.X(i), *vi = xi + 3;
   const PetscReal *bi = TP13 ? xi + iB : nullptr;
-  const PetscReal hinv = 1.0 / h, hd = IntPow(hinv, dim);
-  const PetscReal r2max = K::radius * K::radius * h * h;
-  DensitySums<K> s{};
-  PetscReal rho = 0, dwdh = 0;
   const PetscInt *nb = nl.Data();
+  g.Reserve(nl.End(i) - nl.Begin(i));
+  PetscInt n = 0;
   for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
     const PetscInt j = nb[k];
-    const PetscReal *xj = lp.X(j);
+    const PetscReal *xj = lp.X(j), *vj = xj + 3;
     const PetscReal dx[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
     PetscReal r2 = 0;
     for (int d = 0; d < dim; ++d) r2 += dx[d] * dx[d];
-    if (r2 >= r2max) continue;
-    const PetscReal rr = std::sqrt(r2), q = rr * hinv;
+    // Written always, kept (n advanced) only inside the cut: no branch to mispredict.
+    g.r2[n] = r2;
+    g.m[n] = lp.Q(j, qM);
+    for (int d = 0; d < 3; ++d) {
+      g.dx[d][n] = dx[d];
+      g.dv[d][n] = vi[d] - vj[d];
+      if (TP13) g.db[d][n] = bi[d] - xj[iB + d];
+    }
+    n += r2 < r2cut;
+  }
+  g.n = n;
+}
+
+// rho and d rho/dh of the gathered particle at trial h (with the self term m_i W(0, h)).
+template <class K>
+inline void RhoSums(const Gathered &g, PetscReal mi, PetscReal h, int dim, PetscReal sigma, PetscReal *rho_out, PetscReal *dwdh_out) {
+  const PetscReal hinv = 1.0 / h, hd = IntPow(hinv, dim), f0 = K::f(0.0);
+  PetscReal rho = 0, dwdh = 0;
+  const PetscReal *r2 = g.r2, *m = g.m;
+#pragma omp simd reduction(+ : rho, dwdh)
+  for (PetscInt k = 0; k < g.n; ++k) {
+    const PetscReal q = std::sqrt(r2[k]) * hinv;  // f = df = 0 for q >= R
     PetscReal f, df;
     K::fdf(q, f, df);
-    const PetscReal mj = lp.Q(j, qM);
-    rho += mj * f;
-    dwdh -= mj * (dim * f + q * df);
-    if constexpr (GRAD) {
-      if (r2 == 0) continue;
-      const PetscReal g = mj * df / rr, *vj = xj + 3;
-      const PetscReal dv[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
-      s.divv += g * (dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2]);
-      s.curl[0] += g * (dv[1] * dx[2] - dv[2] * dx[1]);
-      s.curl[1] += g * (dv[2] * dx[0] - dv[0] * dx[2]);
-      s.curl[2] += g * (dv[0] * dx[1] - dv[1] * dx[0]);
-      if constexpr (TP13) {
-        const PetscReal *bj = xj + iB;
-        for (int a = 0; a < 3; ++a)
-          for (int c = 0; c < 3; ++c) s.gb[a][c] += g * dx[a] * (bi[c] - bj[c]);
-      }
-    }
+    rho += m[k] * f;
+    dwdh -= m[k] * (dim * f + q * df);
   }
-  const PetscReal mi = lp.Q(i, qM), f0 = K::f(0.0);
   rho += mi * f0;
   dwdh -= mi * dim * f0;
-  s.rho = rho * sigma * hd;
-  s.dwdh = dwdh * sigma * hd * hinv;
-  if constexpr (GRAD) {  // sigma h^-(dim+1) of grad W
-    const PetscReal fac = sigma * hd * hinv;
-    s.divv *= fac;
-    for (int a = 0; a < 3; ++a) {
-      s.curl[a] *= fac;
-      for (int c = 0; c < 3; ++c) s.gb[a][c] *= fac;
+  *rho_out = rho * sigma * hd;
+  *dwdh_out = dwdh * sigma * hd * hinv;
+}
+
+// At the converged h: sum_j g_ij v_ij.x_ij, sum_j g_ij v_ij x x_ij and (TP13) sum_j g_ij x_ij (b_i - b_j),
+// g_ij = m_j W'(h)/r, each times sigma h^-(dim+1).
+struct GradSums {
+  PetscReal divv = 0, curl[3] = {0, 0, 0}, gb[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+};
+
+template <class K, bool TP13>
+inline GradSums Gradients(const Gathered &g, PetscReal h, int dim, PetscReal sigma) {
+  const PetscReal hinv = 1.0 / h;
+  PetscReal dvv = 0, c0 = 0, c1 = 0, c2 = 0;
+  PetscReal b00 = 0, b01 = 0, b02 = 0, b10 = 0, b11 = 0, b12 = 0, b20 = 0, b21 = 0, b22 = 0;
+  const PetscReal *r2 = g.r2, *m = g.m, *x0 = g.dx[0], *x1 = g.dx[1], *x2 = g.dx[2];
+  const PetscReal *v0 = g.dv[0], *v1 = g.dv[1], *v2 = g.dv[2], *e0 = g.db[0], *e1 = g.db[1], *e2 = g.db[2];
+#pragma omp simd reduction(+ : dvv, c0, c1, c2, b00, b01, b02, b10, b11, b12, b20, b21, b22)
+  for (PetscInt k = 0; k < g.n; ++k) {
+    const PetscReal rr = std::sqrt(r2[k]);
+    const PetscReal w = r2[k] > 0 ? m[k] * K::df(rr * hinv) / rr : 0.0;
+    dvv += w * (v0[k] * x0[k] + v1[k] * x1[k] + v2[k] * x2[k]);
+    c0 += w * (v1[k] * x2[k] - v2[k] * x1[k]);
+    c1 += w * (v2[k] * x0[k] - v0[k] * x2[k]);
+    c2 += w * (v0[k] * x1[k] - v1[k] * x0[k]);
+    if constexpr (TP13) {
+      b00 += w * x0[k] * e0[k], b01 += w * x0[k] * e1[k], b02 += w * x0[k] * e2[k];
+      b10 += w * x1[k] * e0[k], b11 += w * x1[k] * e1[k], b12 += w * x1[k] * e2[k];
+      b20 += w * x2[k] * e0[k], b21 += w * x2[k] * e1[k], b22 += w * x2[k] * e2[k];
     }
   }
+  const PetscReal fac = sigma * IntPow(hinv, dim + 1);
+  GradSums s;
+  s.divv = dvv * fac;
+  s.curl[0] = c0 * fac, s.curl[1] = c1 * fac, s.curl[2] = c2 * fac;
+  const PetscReal b[3][3] = {{b00, b01, b02}, {b10, b11, b12}, {b20, b21, b22}};
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) s.gb[a][c] = b[a][c] * fac;
   return s;
 }
 
@@ -82,22 +118,26 @@ PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const Nei
   const PetscReal hf = par.hfact;
   const PetscInt iB = lay.iB;
   DensityResult r;
+  Gathered g;
   for (PetscInt i = 0; i < lp.nown; ++i) {
     const PetscReal mi = lp.Q(i, qM);
     const PetscReal hreach = nl.Reach(i, skin);
     PetscReal h = lp.Q(i, qH);
+    // Every h tried below is h_0 or at most the reach (beyond it the particle is outgrown).
+    const PetscReal rcut = K::radius * std::max(h, hreach);
+    Gather<TP13>(lp, nl, i, rcut * rcut, dim, iB, g);
     auto rho_h = [&](PetscReal hh) { return mi * IntPow(hf / hh, dim); };
     bool ok = false, outgrown = false;
     PetscInt it = 0;
-    DensitySums<K> s{};
+    PetscReal rho = 0, dwdh = 0;  // the sums at h
     // rho_h(h) - rho(h) > 0 below the root and < 0 above it: the Newton iterates bracket it.
     PetscReal lo = 0, hi = PETSC_MAX_REAL;
     for (it = 1; it <= 30; ++it) {
-      s = Sums<K, true, TP13>(lp, nl, i, h, dim, sigma, iB);
+      RhoSums<K>(g, mi, h, dim, sigma, &rho, &dwdh);
       ++r.n_sums;
       const PetscReal rh = rho_h(h);
-      const PetscReal fun = rh - s.rho;
-      const PetscReal dfun = -dim * rh / h - s.dwdh;
+      const PetscReal fun = rh - rho;
+      const PetscReal dfun = -dim * rh / h - dwdh;
       if (fun > 0) lo = std::max(lo, h);
       else hi = std::min(hi, h);
       PetscReal hnew = h - fun / dfun;
@@ -121,7 +161,10 @@ PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const Nei
     if (!ok && !outgrown) {
       // Bisection on rho_h(h) - rho(h), which is positive for small h and negative for large h.
       ++r.n_bisect;
-      auto F = [&](PetscReal hh) { return rho_h(hh) - Sums<K, false, false>(lp, nl, i, hh, dim, sigma, iB).rho; };
+      auto F = [&](PetscReal hh) {
+        RhoSums<K>(g, mi, hh, dim, sigma, &rho, &dwdh);
+        return rho_h(hh) - rho;
+      };
       PetscReal a = lo > 0 ? lo : std::min(lp.Q(i, qH), hreach), b = hi < PETSC_MAX_REAL ? std::min(hi, hreach) : a;
       while (F(a) < 0 && a > 1e-6 * b) a *= 0.8;
       // Widen up to the list's reach, not past it: a root inside the reach needs no new search.
@@ -133,11 +176,11 @@ PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const Nei
       } else {
         for (int k = 0; k < 200 && (b - a) > par.htol * a; ++k) {
           const PetscReal c = 0.5 * (a + b);
-          if (rho_h(c) - Sums<K, false, false>(lp, nl, i, c, dim, sigma, iB).rho > 0) a = c;
+          if (F(c) > 0) a = c;
           else b = c;
         }
         h = 0.5 * (a + b);
-        s = Sums<K, true, TP13>(lp, nl, i, h, dim, sigma, iB);
+        RhoSums<K>(g, mi, h, dim, sigma, &rho, &dwdh);
         ok = true;
       }
     }
@@ -147,12 +190,12 @@ PetscErrorCode DensityPassT(const Params &par, const StateLayout &lay, const Nei
       lp.Q(i, qH) = h;
       continue;
     }
-    const PetscReal rho = s.rho;  // the SPH sum at h (equal to rho_h(h) to -sph_htol)
+    // rho: the SPH sum at h (equal to rho_h(h) to -sph_htol)
     lp.Q(i, qH) = h;
     lp.Q(i, qRho) = rho;
-    lp.Q(i, qOmega) = 1.0 + h / (dim * rho) * s.dwdh;
+    lp.Q(i, qOmega) = 1.0 + h / (dim * rho) * dwdh;
     // div v_i = -(1/(Omega_i rho_i)) sum_j m_j v_ij . grad_i W_ij(h_i); curl v likewise with x
-    // (the sums came with the density sums at this h).
+    const GradSums s = Gradients<K, TP13>(g, h, dim, sigma);
     const PetscReal divv = s.divv, *curl = s.curl;
     const PetscReal *bi = TP13 ? lp.X(i) + iB : nullptr;
     const PetscReal norm = 1.0 / (lp.Q(i, qOmega) * rho);

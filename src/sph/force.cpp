@@ -1,5 +1,6 @@
 #include "sph/force.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -39,19 +40,18 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   const MhdParams &mp = par.mhd;
   const PetscReal mu0inv = 1.0 / mp.mu0, ch = lp.ch;
   const bool constrained = mp.cleaning == Cleaning::Constrained, cleaning = mp.cleaning != Cleaning::None;
-  const bool resist = mp.ar != ArSwitch::None;
+  const bool resist = mp.ar != ArSwitch::None, ar_const = mp.ar == ArSwitch::Const;
   // Fixed kinematic particles: the Eulerian induction is the formulation's (mhd/potentials.cpp, RatesB).
   const bool lagrangian = par.kin.flow == KinematicFlow::None || !par.kin.fixed;
   const PetscInt *nb = nl.Data();
   // Per-particle factors of the pair terms, once per pass instead of once per pair: 1/h,
   // sigma/h^(dim+1), 1/(Omega rho), 1/(Omega rho^2) and 1/Omega.
-  struct PairFactors {
-    PetscReal hinv, fac, rhoO, rhoO2, Oinv;
-  };
-  std::vector<PairFactors> pf(lp.nloc);
+  enum PairFactor : int { fHinv = 0, fFac, fRhoO, fRhoO2, fOinv, kPf };
+  std::vector<PetscReal> pf((size_t)kPf * lp.nloc);
   for (PetscInt j = 0; j < lp.nloc; ++j) {
     const PetscReal hinv = 1.0 / lp.Q(j, qH), Oinv = 1.0 / lp.Q(j, qOmega), rhoinv = 1.0 / lp.Q(j, qRho);
-    pf[j] = {hinv, sigma * IntPow(hinv, dim + 1), Oinv * rhoinv, Oinv * rhoinv * rhoinv, Oinv};
+    PetscReal *f = &pf[(size_t)kPf * j];
+    f[fHinv] = hinv, f[fFac] = sigma * IntPow(hinv, dim + 1), f[fRhoO] = Oinv * rhoinv, f[fRhoO2] = Oinv * rhoinv * rhoinv, f[fOinv] = Oinv;
   }
   // Pair sums of an owned particle: acceleration, du/dt, the largest signal speed; MHD: induction,
   // div B (difference form), grad psi, the subtraction sum and the artificial resistivity. The
@@ -74,139 +74,182 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     if (INDUCTION)
       for (int d = 0; d < 3; ++d) Fi[lay.iB + d] = 0;
   }
+  // The pairs visited from i, gathered (j, x_ij, r^2) so that the pair terms below run as one
+  // vectorised loop over them, and j's shares of each pair, scattered to j after that loop.
+  PetscInt cap = 0;
+  for (PetscInt i = 0; i < nown; ++i) cap = std::max(cap, nl.End(i) - nl.Begin(i));
+  enum Out : int { oA = 0, oDu = 3, oVsig, oDB, oDBres = 8, oGpsi = 11, oDivB = 14, oSdiv, kOut };
+  std::vector<PetscInt> pj(cap);
+  std::vector<PetscReal> pbuf((7 + kOut) * (size_t)cap);
+  PetscReal *px[3] = {pbuf.data(), pbuf.data() + cap, pbuf.data() + 2 * cap}, *pr2 = pbuf.data() + 3 * cap;
+  // u_j, psi_j and alpha_B,j, gathered only when their terms run
+  PetscReal *pu = pbuf.data() + 4 * cap, *ppsi = pbuf.data() + 5 * cap, *paB = pbuf.data() + 6 * cap;
+  PetscReal *out[kOut];
+  for (int o = 0; o < kOut; ++o) out[o] = pbuf.data() + (7 + o) * (size_t)cap;
+  const bool heat_u = adiabatic && alpha_u > 0, alphaB_j = MHD && resist && !ar_const;
+  // Weights of the optional pair terms (the pair loop tests no option): conductivity, Lagrangian
+  // induction, symmetric grad psi, constant and averaged alpha_B.
+  const PetscReal w_cond = heat_u ? alpha_u : 0.0, w_lag = lagrangian ? 1.0 : 0.0, w_sym = constrained ? 1.0 : 0.0;
+  const PetscReal aB_const = resist && ar_const ? mp.ar_alpha : 0.0, aB_avg = alphaB_j ? 1.0 : 0.0;
+  const PetscReal *S = lp.S.data(), *Q = lp.q.data(), *Bl = MHD ? lp.B.data() : nullptr;
+  const PetscReal *pfa = pf.data();
   for (PetscInt i = 0; i < nown; ++i) {
     const bool to_i = lp.Q(i, qFlag) == 0;  // boundary particles get no rates but act on others
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
     const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP), vfi = lp.Q(i, qVsig), mi = lp.Q(i, qM);
-    const PetscReal alphai = lp.Q(i, qAlpha), ui = adiabatic ? xi[iu] : 0;
-    const PetscReal hinvi = pf[i].hinv, faci = pf[i].fac, rhoOi = pf[i].rhoO, rhoO2i = pf[i].rhoO2;
-    Share s{};  // i's share of the pairs visited from i
-    s.vsig = vfi;
-    const PetscReal *Bi = MHD ? lp.Bv(i) : nullptr;
-    const PetscReal B2i = MHD ? Bi[0] * Bi[0] + Bi[1] * Bi[1] + Bi[2] * Bi[2] : 0;
-    const PetscReal psii = MHD && cleaning ? lp.psi[i] : 0;
+    const PetscReal alphai = lp.Q(i, qAlpha), alphaBi = lp.Q(i, qAlphaB), ui = adiabatic ? xi[iu] : 0;
+    const PetscReal *pfi = pfa + kPf * i;
+    const PetscReal hinvi = pfi[fHinv], faci = pfi[fFac], rhoOi = pfi[fRhoO], rhoO2i = pfi[fRhoO2], Oinvi = pfi[fOinv];
+    const PetscReal r2i = R2 * hi * hi;
+    // Gather: the pairs this visit adds (j > i or a ghost, within R max(h_i, h_j), one side
+    // receiving), without a branch per pair.
+    PetscInt n = 0;
     for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
       const PetscInt j = nb[k];
       const bool owned = j < nown;
       if (owned && j < i) continue;  // visited from j
-      const bool to_j = owned && lp.Q(j, qFlag) == 0;
-      if (!to_i && !to_j) continue;
-      const PetscReal *xj = lp.X(j), *vj = xj + 3;
+      const PetscReal *xj = S + (size_t)j * nvar;
       const PetscReal dx[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
       PetscReal r2 = 0;
       for (int d = 0; d < dim; ++d) r2 += dx[d] * dx[d];
-      const PetscReal hj = lp.Q(j, qH);
-      const bool in_i = r2 < R2 * hi * hi, in_j = r2 < R2 * hj * hj;
-      if (!(in_i || in_j) || r2 == 0) continue;
-      const PetscReal rr = std::sqrt(r2), rinv = 1.0 / rr;
-      const PetscReal rhat[3] = {dx[0] * rinv, dx[1] * rinv, dx[2] * rinv};
-      const PairFactors &fj = pf[j];
+      const PetscReal hj = Q[(size_t)j * kNq + qH];
+      const bool to_j = owned && Q[(size_t)j * kNq + qFlag] == 0;
+      pj[n] = j;
+      for (int d = 0; d < 3; ++d) px[d][n] = dx[d];
+      pr2[n] = r2;
+      if (heat_u) pu[n] = xj[iu];
+      if (MHD && cleaning) ppsi[n] = lp.psi[j];
+      if (alphaB_j) paB[n] = Q[(size_t)j * kNq + qAlphaB];
+      n += (to_i || to_j) && (r2 < r2i || r2 < R2 * hj * hj) && r2 > 0;
+    }
+    // i's share of the pairs visited from i
+    PetscReal sa0 = 0, sa1 = 0, sa2 = 0, sdu = 0, svsig = vfi, sdB0 = 0, sdB1 = 0, sdB2 = 0;
+    PetscReal sres0 = 0, sres1 = 0, sres2 = 0, sg0 = 0, sg1 = 0, sg2 = 0, sdivB = 0, ssdiv = 0;
+    const PetscReal *Bi = MHD ? lp.Bv(i) : nullptr;
+    const PetscReal Bi0 = MHD ? Bi[0] : 0, Bi1 = MHD ? Bi[1] : 0, Bi2 = MHD ? Bi[2] : 0;
+    const PetscReal B2i = Bi0 * Bi0 + Bi1 * Bi1 + Bi2 * Bi2;
+    const PetscReal psii = MHD && cleaning ? lp.psi[i] : 0;
+    const PetscInt *J = pj.data();
+    const PetscReal *dx0 = px[0], *dx1 = px[1], *dx2 = px[2];
+    PetscReal *oa0 = out[oA], *oa1 = out[oA + 1], *oa2 = out[oA + 2], *odu = out[oDu], *ovsig = out[oVsig];
+    PetscReal *odB0 = out[oDB], *odB1 = out[oDB + 1], *odB2 = out[oDB + 2], *odivB = out[oDivB], *osdiv = out[oSdiv];
+    PetscReal *or0 = out[oDBres], *or1 = out[oDBres + 1], *or2 = out[oDBres + 2];
+    PetscReal *og0 = out[oGpsi], *og1 = out[oGpsi + 1], *og2 = out[oGpsi + 2];
+#pragma omp simd reduction(+ : sa0, sa1, sa2, sdu, sdB0, sdB1, sdB2, sres0, sres1, sres2, sg0, sg1, sg2, sdivB, ssdiv) reduction(max : svsig)
+    for (PetscInt k = 0; k < n; ++k) {
+      // No run-time option is tested in here (the vectoriser cannot mix them with per-pair
+      // masks): each optional term is weighted by its factor above, 0 when it is off.
+      const PetscInt j = J[k];
+      const PetscInt js = j * nvar, jq = j * kNq, jb = 3 * j, jf = kPf * j;  // int offsets of j's rows, for the gathers
+      const PetscReal r2 = pr2[k], rr = std::sqrt(r2), rinv = 1.0 / rr;
+      const PetscReal rhat[3] = {dx0[k] * rinv, dx1[k] * rinv, dx2[k] * rinv};
+      const PetscReal hj = Q[jq + qH], mj = Q[jq + qM], rhoj = Q[jq + qRho], Pj = Q[jq + qP], vfj = Q[jq + qVsig];
+      const PetscReal alphaj = Q[jq + qAlpha];
+      const PetscReal hinvj = pfa[jf + fHinv], facj = pfa[jf + fFac], rhoOj = pfa[jf + fRhoO], rhoO2j = pfa[jf + fRhoO2];
+      const PetscReal Oinvj = pfa[jf + fOinv];
       // F = dW/dr (<= 0) at h_i and at h_j
-      const PetscReal Fwi = in_i ? faci * K::df(rr * hinvi) : 0.0;
-      const PetscReal Fwj = in_j ? fj.fac * K::df(rr * fj.hinv) : 0.0;
-      const PetscReal mj = lp.Q(j, qM), rhoj = lp.Q(j, qRho), Pj = lp.Q(j, qP), vfj = lp.Q(j, qVsig);
-      const PetscReal rhoOj = fj.rhoO, rhoO2j = fj.rhoO2;
-      const PetscReal dv[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
+      const PetscReal Fwi = r2 < r2i ? faci * K::df(rr * hinvi) : 0.0;
+      const PetscReal Fwj = r2 < R2 * hj * hj ? facj * K::df(rr * hinvj) : 0.0;
+      const PetscReal dv[3] = {vi[0] - S[js + 3], vi[1] - S[js + 4], vi[2] - S[js + 5]};
       const PetscReal vdotr = dv[0] * rhat[0] + dv[1] * rhat[1] + dv[2] * rhat[2];  // the same seen from j
-      PetscReal qi = 0, qj = 0;
-      if (vdotr < 0) {
-        qi = -0.5 * rhoi * alphai * (vfi + beta * -vdotr) * vdotr;
-        qj = -0.5 * rhoj * lp.Q(j, qAlpha) * (vfj + beta * -vdotr) * vdotr;
-      }
-      const PetscReal vsig = 0.5 * (vfi + vfj) + (vdotr < 0 ? beta * -vdotr : 0.0);
-      const PetscReal pi_ = (Pi + qi) * rhoO2i, pj_ = (Pj + qj) * rhoO2j;
+      // Artificial viscosity (Monaghan 1997, Price 2012 eq. 39) on approaching pairs
+      const bool appr = vdotr < 0;
+      const PetscReal qi = appr ? -0.5 * rhoi * alphai * (vfi + beta * -vdotr) * vdotr : 0.0;
+      const PetscReal qjv = appr ? -0.5 * rhoj * alphaj * (vfj + beta * -vdotr) * vdotr : 0.0;
+      const PetscReal vsig = 0.5 * (vfi + vfj) + (appr ? beta * -vdotr : 0.0);
+      const PetscReal pi_ = (Pi + qi) * rhoO2i, pj_ = (Pj + qjv) * rhoO2j;
       const PetscReal G = pi_ * Fwi + pj_ * Fwj;  // dv_i/dt -= m_j G r_hat, dv_j/dt += m_i G r_hat
-      Acc *sj = to_j ? &acc[j] : nullptr;
-      PetscReal *aj = to_j ? rates + j * nvar + lay.iv : nullptr, *duj = to_j && adiabatic ? rates + j * nvar + iu : nullptr;
-      s.vsig = std::max(s.vsig, vsig);
-      for (int d = 0; d < 3; ++d) s.a[d] -= mj * G * rhat[d];
-      if (sj) {
-        sj->vsig = std::max(sj->vsig, vsig);
-        for (int d = 0; d < 3; ++d) aj[d] += mi * G * rhat[d];
-      }
-      if (adiabatic) {
-        s.du += mj * pi_ * vdotr * Fwi;
-        if (sj) *duj += mi * pj_ * vdotr * Fwj;
-        if (alpha_u > 0) {
-          const PetscReal uj = xj[iu];
-          const PetscReal vsigu = std::sqrt(std::fabs(Pi - Pj) * 2.0 / (rhoi + rhoj));
-          const PetscReal C = alpha_u * vsigu * (ui - uj) * 0.5 * (Fwi * rhoOi + Fwj * rhoOj);
-          s.du += mj * C;
-          if (sj) *duj -= mi * C;
-        }
-      }
+      svsig = std::max(svsig, vsig);
+      ovsig[k] = vsig;
+      PetscReal aj[3] = {mi * G * rhat[0], mi * G * rhat[1], mi * G * rhat[2]};
+      sa0 -= mj * G * rhat[0], sa1 -= mj * G * rhat[1], sa2 -= mj * G * rhat[2];
+      // du_i/dt = sum_j m_j (P_i + q_i)/(Omega_i rho_i^2) v_ij.r F_i (Price 2012 eq. 35 with the viscous heating)
+      sdu += mj * pi_ * vdotr * Fwi;
+      PetscReal duj = mi * pj_ * vdotr * Fwj;
+      // Artificial conductivity (Price 2008): du_i/dt += sum_j m_j alpha_u v_sig,u (u_i - u_j) Fbar/rhobar
+      const PetscReal vsigu = std::sqrt(std::fabs(Pi - Pj) * 2.0 / (rhoi + rhoj));
+      const PetscReal C = w_cond * vsigu * (ui - pu[k]) * 0.5 * (Fwi * rhoOi + Fwj * rhoOj);
+      sdu += mj * C;
+      duj -= mi * C;
       if constexpr (MHD) {
-        const PetscReal *Bj = lp.Bv(j);
+        const PetscReal Bj[3] = {Bl[jb], Bl[jb + 1], Bl[jb + 2]};
         const PetscReal B2j = Bj[0] * Bj[0] + Bj[1] * Bj[1] + Bj[2] * Bj[2];
-        const PetscReal Bir = Bi[0] * rhat[0] + Bi[1] * rhat[1] + Bi[2] * rhat[2];
+        const PetscReal Bir = Bi0 * rhat[0] + Bi1 * rhat[1] + Bi2 * rhat[2];
         const PetscReal Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
         // Maxwell stress (Price 2012 eq. 103): dv_i/dt += sum_j m_j [M_i.r F_i/(Omega_i rho_i^2) + M_j.r F_j/(Omega_j rho_j^2)],
         // magnetic part M.r = (B (B.r) - B^2/2 r)/mu0; the bracket X changes sign from j.
         const PetscReal wi = Fwi * rhoO2i * mu0inv, wj = Fwj * rhoO2j * mu0inv;
-        for (int d = 0; d < 3; ++d) {
-          const PetscReal X = wi * (Bi[d] * Bir - 0.5 * B2i * rhat[d]) + wj * (Bj[d] * Bjr - 0.5 * B2j * rhat[d]);
-          s.a[d] += mj * X;
-          if (sj) aj[d] -= mi * X;
-        }
+        const PetscReal X0 = wi * (Bi0 * Bir - 0.5 * B2i * rhat[0]) + wj * (Bj[0] * Bjr - 0.5 * B2j * rhat[0]);
+        const PetscReal X1 = wi * (Bi1 * Bir - 0.5 * B2i * rhat[1]) + wj * (Bj[1] * Bjr - 0.5 * B2j * rhat[1]);
+        const PetscReal X2 = wi * (Bi2 * Bir - 0.5 * B2i * rhat[2]) + wj * (Bj[2] * Bjr - 0.5 * B2j * rhat[2]);
+        sa0 += mj * X0, sa1 += mj * X1, sa2 += mj * X2;
+        aj[0] -= mi * X0, aj[1] -= mi * X1, aj[2] -= mi * X2;
         // Borve subtraction: sum_j m_j [B_i.r F_i/(Omega_i rho_i^2) + B_j.r F_j/(Omega_j rho_j^2)]
         const PetscReal Y = wi * Bir + wj * Bjr;
-        s.sdiv += mj * Y;
-        if (sj) sj->sdiv -= mi * Y;
-      }
-      if constexpr (INDUCTION) {
-        const PetscReal *Bj = lp.Bv(j);
-        const PetscReal Bir = Bi[0] * rhat[0] + Bi[1] * rhat[1] + Bi[2] * rhat[2];
-        const PetscReal Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
-        // Induction (Price 2012 eq. 111): dB_i/dt = -(1/(Omega_i rho_i)) sum_j m_j [v_ij (B_i.grad W) - B_i (v_ij.grad W)];
-        // from j: v_ji (B_j.r_ji) = v_ij (B_j.r) and v_ji.r_ji = v_ij.r.
-        if (lagrangian)
-          for (int d = 0; d < 3; ++d) {
-            s.dB[d] += mj * Fwi * (dv[d] * Bir - Bi[d] * vdotr);
-            if (sj) rates[j * nvar + lay.iB + d] += mi * Fwj * (dv[d] * Bjr - Bj[d] * vdotr);
-          }
-        // div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad W(h_i); (B_j - B_i).r_ji = (B_i - B_j).r
-        s.divB += mj * Fwi * (Bir - Bjr);
-        if (sj) sj->divB += mi * Fwj * (Bir - Bjr);
-        if (cleaning) {
-          // grad psi: symmetric (constrained: conjugate to the difference div B, Tricco & Price 2012)
-          // or difference form (Dedner / Price & Monaghan 2005); r_ji = -r.
-          const PetscReal psij = lp.psi[j];
-          if (constrained) {
-            const PetscReal g = psii * Fwi * rhoO2i + psij * Fwj * rhoO2j;
-            for (int d = 0; d < 3; ++d) {
-              s.gpsi[d] += mj * g * rhoi * rhat[d];
-              if (sj) sj->gpsi[d] -= mi * g * rhoj * rhat[d];
-            }
-          } else {
-            for (int d = 0; d < 3; ++d) {
-              s.gpsi[d] += mj * (psij - psii) * Fwi * rhoOi * rhat[d];
-              if (sj) sj->gpsi[d] -= mi * (psii - psij) * Fwj * rhoOj * rhat[d];
-            }
-          }
-        }
-        if (resist) {
+        ssdiv += mj * Y;
+        osdiv[k] = -mi * Y;
+        if constexpr (INDUCTION) {
+          // Induction (Price 2012 eq. 111): dB_i/dt = -(1/(Omega_i rho_i)) sum_j m_j [v_ij (B_i.grad W) - B_i (v_ij.grad W)];
+          // from j: v_ji (B_j.r_ji) = v_ij (B_j.r) and v_ji.r_ji = v_ij.r. (w_lag = 0: fixed kinematic particles.)
+          const PetscReal Li = w_lag * mj * Fwi, Lj = w_lag * mi * Fwj;
+          sdB0 += Li * (dv[0] * Bir - Bi0 * vdotr);
+          sdB1 += Li * (dv[1] * Bir - Bi1 * vdotr);
+          sdB2 += Li * (dv[2] * Bir - Bi2 * vdotr);
+          odB0[k] = Lj * (dv[0] * Bjr - Bj[0] * vdotr);
+          odB1[k] = Lj * (dv[1] * Bjr - Bj[1] * vdotr);
+          odB2[k] = Lj * (dv[2] * Bjr - Bj[2] * vdotr);
+          // div B_i = -(1/(Omega_i rho_i)) sum_j m_j (B_i - B_j).grad W(h_i); (B_j - B_i).r_ji = (B_i - B_j).r
+          sdivB += mj * Fwi * (Bir - Bjr);
+          odivB[k] = mi * Fwj * (Bir - Bjr);
+          // grad psi (psi = 0 without cleaning): symmetric (constrained: conjugate to the difference
+          // div B, Tricco & Price 2012; w_sym = 1) or difference form (Dedner / Price & Monaghan 2005); r_ji = -r.
+          const PetscReal psij = ppsi[k];
+          const PetscReal gsym = psii * Fwi * rhoO2i + psij * Fwj * rhoO2j;
+          const PetscReal gi = mj * (w_sym * gsym * rhoi + (1 - w_sym) * (psij - psii) * Fwi * rhoOi);
+          const PetscReal gj = -mi * (w_sym * gsym * rhoj + (1 - w_sym) * (psii - psij) * Fwj * rhoOj);
+          sg0 += gi * rhat[0], sg1 += gi * rhat[1], sg2 += gi * rhat[2];
+          og0[k] = gj * rhat[0], og1[k] = gj * rhat[1], og2[k] = gj * rhat[2];
           // Artificial resistivity (Price 2018 eq. 182): dB_i/dt += rho_i sum_j m_j alpha_B v_sig,B (B_i - B_j) Fbar/(2 rhobar^2),
-          // v_sig,B = |v_ij x r|, and the heating du_i/dt -= sum_j m_j alpha_B v_sig,B |B_i - B_j|^2 Fbar/(4 mu0 rhobar^2).
+          // v_sig,B = |v_ij x r|, and the heating du_i/dt -= sum_j m_j alpha_B v_sig,B |B_i - B_j|^2 Fbar/(4 mu0 rhobar^2);
+          // alpha_B = a_const + w_avg (alpha_B,i + alpha_B,j)/2 (both 0 without it).
           const PetscReal cx[3] = {dv[1] * rhat[2] - dv[2] * rhat[1], dv[2] * rhat[0] - dv[0] * rhat[2], dv[0] * rhat[1] - dv[1] * rhat[0]};
           const PetscReal vsigB = std::sqrt(cx[0] * cx[0] + cx[1] * cx[1] + cx[2] * cx[2]);
-          const PetscReal alphaB = mp.ar == ArSwitch::Const ? mp.ar_alpha : 0.5 * (lp.Q(i, qAlphaB) + lp.Q(j, qAlphaB));
-          const PetscReal Fbar = 0.5 * (Fwi * pf[i].Oinv + Fwj * fj.Oinv);
+          const PetscReal alphaB = aB_const + aB_avg * 0.5 * (alphaBi + paB[k]);
+          const PetscReal Fbar = 0.5 * (Fwi * Oinvi + Fwj * Oinvj);
           const PetscReal rhobar = 0.5 * (rhoi + rhoj);
-          const PetscReal S = alphaB * vsigB * Fbar / (rhobar * rhobar);
-          PetscReal dB2 = 0;
-          for (int d = 0; d < 3; ++d) {
-            const PetscReal e = Bi[d] - Bj[d];
-            s.dBres[d] += mj * S * e;
-            if (sj) sj->dBres[d] -= mi * S * e;
-            dB2 += e * e;
-          }
-          if (adiabatic) {
-            s.du -= 0.25 * mj * S * dB2 * mu0inv;
-            if (sj) *duj -= 0.25 * mi * S * dB2 * mu0inv;
-          }
+          const PetscReal Sr = alphaB * vsigB * Fbar / (rhobar * rhobar);
+          const PetscReal e0 = Bi0 - Bj[0], e1 = Bi1 - Bj[1], e2 = Bi2 - Bj[2];
+          sres0 += mj * Sr * e0, sres1 += mj * Sr * e1, sres2 += mj * Sr * e2;
+          or0[k] = -mi * Sr * e0, or1[k] = -mi * Sr * e1, or2[k] = -mi * Sr * e2;
+          const PetscReal dB2 = e0 * e0 + e1 * e1 + e2 * e2;
+          sdu -= 0.25 * mj * Sr * dB2 * mu0inv;
+          duj -= 0.25 * mi * Sr * dB2 * mu0inv;
         }
       }
+      oa0[k] = aj[0], oa1[k] = aj[1], oa2[k] = aj[2];
+      odu[k] = duj;
     }
+    // Scatter: j's shares into its rate slots and Acc (owned, receiving j only).
+    for (PetscInt k = 0; k < n; ++k) {
+      const PetscInt j = J[k];
+      if (j >= nown || Q[(size_t)j * kNq + qFlag] != 0) continue;
+      PetscReal *Fj = rates + (size_t)j * nvar;
+      Acc &sj = acc[j];
+      for (int d = 0; d < 3; ++d) Fj[lay.iv + d] += out[oA + d][k];
+      if (adiabatic) Fj[iu] += odu[k];
+      sj.vsig = std::max(sj.vsig, ovsig[k]);
+      if (MHD) sj.sdiv += osdiv[k];
+      if (INDUCTION) {
+        if (lagrangian)
+          for (int d = 0; d < 3; ++d) Fj[lay.iB + d] += out[oDB + d][k];
+        sj.divB += odivB[k];
+        if (cleaning)
+          for (int d = 0; d < 3; ++d) sj.gpsi[d] += out[oGpsi + d][k];
+        if (resist)
+          for (int d = 0; d < 3; ++d) sj.dBres[d] += out[oDBres + d][k];
+      }
+    }
+    const Share s{{sa0, sa1, sa2}, sdu, svsig, {sdB0, sdB1, sdB2}, {sres0, sres1, sres2}, {sg0, sg1, sg2}, sdivB, ssdiv};
     Acc &ai = acc[i];
     PetscReal *Fi = rates + i * nvar;
     for (int d = 0; d < 3; ++d) {
@@ -257,7 +300,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     if constexpr (INDUCTION) {
       const PetscReal *Bi = lp.Bv(i);
       const PetscReal psii = cleaning ? lp.psi[i] : 0;
-      const PetscReal norm = -pf[i].rhoO;  // -1/(Omega_i rho_i)
+      const PetscReal norm = -pfa[kPf * i + fRhoO];  // -1/(Omega_i rho_i)
       PetscReal dBdt[3];
       for (int d = 0; d < 3; ++d) dBdt[d] = norm * sdB[d] - s.gpsi[d] + 0.5 * rhoi * s.dBres[d];
       const PetscReal divB = norm * s.divB;
