@@ -148,11 +148,17 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
       PetscInt *out = nbr_.data() + npairs;
       const PetscReal xi = X[qi], yi = Y[qi], zi = Z[qi], thr_i = H2[qi];
       PetscInt m = 0;
-      for (size_t r = 0; r < runs_.size(); r += 2)
-        for (PetscInt q = runs_[r]; q < runs_[r + 1]; ++q, ++m) {
+      for (size_t r = 0; r < runs_.size(); r += 2) {
+        // One run of bins: a vectorised distance test (the bounds held apart from M, which could alias them).
+        const PetscInt q0 = runs_[r], q1 = runs_[r + 1];
+        PetscInt *Mr = M + m - q0;
+#pragma omp simd
+        for (PetscInt q = q0; q < q1; ++q) {
           const PetscReal ex = xi - X[q], ey = yi - Y[q], ez = zi - Z[q];
-          M[m] = ex * ex + ey * ey + ez * ez < std::max(thr_i, H2[q]);
+          Mr[q] = ex * ex + ey * ey + ez * ez < std::max(thr_i, H2[q]);
         }
+        m += q1 - q0;
+      }
       PetscInt n = 0;
       m = 0;
       for (size_t r = 0; r < runs_.size(); r += 2)
