@@ -2,12 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <numeric>
 
 namespace spmhd {
 
 using namespace fields;
+
+namespace {
+
+// The bits of v (< 2^21) spread out to every third bit: interleaving three of them gives the Morton
+// (Z-order) index of a 3D grid point (Morton 1966; the masks as in Raman & Wise 2008).
+inline uint64_t Spread3(uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+// Particles are ordered along the Z-order curve of a grid kSortSub times finer than the DMDA cells,
+// so that a particle's neighbours lie close to it in memory (the pair loops then hit the cache).
+constexpr PetscInt64 kSortSub = 4;
+
+}  // namespace
 
 ParticleStore::~ParticleStore() { (void)Destroy(); }
 
@@ -182,7 +203,7 @@ PetscErrorCode ParticleStore::WrapAndAssign() {
 // Permute every swarm field so that local particles are ordered by DMDA cell, then by global id:
 // neighbours sit close in memory (cache locality of the pair loops) and the order is a
 // deterministic function of the state, so runs and restarts reproduce to the last bit.
-PetscErrorCode ParticleStore::SortByCell() {
+PetscErrorCode ParticleStore::SortZOrder() {
   PetscFunctionBegin;
   PetscInt n;
   PetscCall(DMSwarmGetLocalSize(swarm, &n));
@@ -193,13 +214,12 @@ PetscErrorCode ParticleStore::SortByCell() {
   const PetscInt64 *g = gf.data();
   std::vector<std::pair<PetscInt64, PetscInt64>> key(n);
   for (PetscInt p = 0; p < n; ++p) {
-    PetscInt64 c = 0;
-    for (int d = dom_.dim - 1; d >= 0; --d) {
-      PetscInt cd = (PetscInt)std::floor((sf[p * nvar + d] - glo_[d]) / dx_[d]);
-      cd = std::min(std::max<PetscInt>(cd, 0), M_[d] - 1);
-      c = c * M_[d] + cd;
+    PetscInt64 c[3] = {0, 0, 0};
+    for (int d = 0; d < dom_.dim; ++d) {
+      const PetscInt64 cd = (PetscInt64)std::floor((sf[p * nvar + d] - glo_[d]) / dx_[d] * kSortSub);
+      c[d] = std::min(std::max<PetscInt64>(cd, 0), kSortSub * M_[d] - 1);
     }
-    key[p] = {c, g[p]};
+    key[p] = {(PetscInt64)(Spread3(c[0]) | Spread3(c[1]) << 1 | Spread3(c[2]) << 2), g[p]};
   }
   PetscCall(sf.Restore());
   PetscCall(gf.Restore());
@@ -255,7 +275,7 @@ PetscErrorCode ParticleStore::Migrate(PetscBool *sizes_changed) {
   if (nglobal_ == 0) nglobal_ = nglob;
   PetscCheck(nglob == nglobal_, comm_, PETSC_ERR_PLIB, "particle migration lost particles: %" PetscInt64_FMT " of %" PetscInt64_FMT " remain",
              nglob, nglobal_);
-  PetscCall(SortByCell());
+  PetscCall(SortZOrder());
   if (sizes_changed) {
     PetscMPIInt local = nbefore != nafter, any = 0;
     PetscCallMPI(MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_LOR, comm_));

@@ -98,7 +98,8 @@ class ParticleStore {
   std::array<std::vector<PetscInt>, 3> cell_to_proc_, proc_start_;
   PetscInt64 nglobal_ = 0;
   PetscErrorCode WrapAndAssign();
-  PetscErrorCode SortByCell();
+  // Local particles in Z order of a grid 4 times finer than the cells (then by id): neighbours close in memory.
+  PetscErrorCode SortZOrder();
 };
 
 }  // namespace spmhd
