@@ -2,10 +2,42 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "core/tight.hpp"
 
 namespace spmhd {
+
+namespace {
+
+// AppendMasked may write this many entries past the ones it keeps.
+constexpr size_t kAppendSlack = 16;
+
+// out[0..n) = the ids[k] with mask[k] != 0 and ids[k] != self, in order; returns n. With AVX-512,
+// 16 candidates at a time are compressed in a register and stored whole (up to 15 entries past n).
+inline PetscInt AppendMasked(const PetscInt *ids, const PetscInt *mask, PetscInt len, PetscInt self, PetscInt *out) {
+  PetscInt n = 0, k = 0;
+#if defined(__AVX512F__)
+  if constexpr (sizeof(PetscInt) == 4) {
+    const __m512i vself = _mm512_set1_epi32(self);
+    for (; k + 16 <= len; k += 16) {
+      const __m512i id = _mm512_loadu_si512(ids + k), mk = _mm512_loadu_si512(mask + k);
+      const __mmask16 keep = _mm512_test_epi32_mask(mk, mk) & _mm512_cmpneq_epi32_mask(id, vself);
+      _mm512_storeu_si512(out + n, _mm512_maskz_compress_epi32(keep, id));
+      n += __builtin_popcount((unsigned)keep);
+    }
+  }
+#endif
+  for (; k < len; ++k) {  // written always, counted only when kept: no branch
+    out[n] = ids[k];
+    n += mask[k] & (ids[k] != self);
+  }
+  return n;
+}
+
+}  // namespace
 
 PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride,
                                     const PetscReal *h, PetscReal radius, const PetscReal origin[3],
@@ -134,38 +166,36 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
         }
       }
     }
+    // The candidates of the bin, gathered once (ids, positions, reaches^2) into contiguous arrays:
+    // each owned particle of the bin then tests them in one vectorised loop into a mask and
+    // appends the masked ones (the runs alone, a dozen particles each, are too short for that).
     ResizeTight(cand_m_, ncand);
+    ResizeTight(cand_id_, ncand);
+    ResizeTight(cand_x_, 4 * (size_t)ncand);
     ncand_max = std::max(ncand_max, (size_t)ncand);
-    PetscInt *M = cand_m_.data();
+    PetscInt *M = cand_m_.data(), *CI = cand_id_.data();
+    PetscReal *CX = cand_x_.data(), *CY = CX + ncand, *CZ = CY + ncand, *CH2 = CZ + ncand;
+    {
+      PetscInt m = 0;
+      for (size_t r = 0; r < runs_.size(); r += 2)
+        for (PetscInt q = runs_[r]; q < runs_[r + 1]; ++q, ++m) CI[m] = I[q], CX[m] = X[q], CY[m] = Y[q], CZ[m] = Z[q], CH2[m] = H2[q];
+    }
     for (PetscInt qi = cell_start_[cc]; qi < cell_start_[cc + 1]; ++qi) {
       const PetscInt i = I[qi];
       if (i >= nown) continue;
-      if (nbr_.size() < npairs + (size_t)ncand) {
+      if (nbr_.size() < npairs + (size_t)ncand + kAppendSlack) {
         const double mean = ndone ? (double)npairs / ndone : (double)ncand;
-        ResizeTight(nbr_, npairs + (size_t)ncand + (size_t)(1.05 * mean * (nown - ndone)));
+        ResizeTight(nbr_, npairs + (size_t)ncand + kAppendSlack + (size_t)(1.05 * mean * (nown - ndone)));
       }
       ++ndone;
       PetscInt *out = nbr_.data() + npairs;
       const PetscReal xi = X[qi], yi = Y[qi], zi = Z[qi], thr_i = H2[qi];
-      PetscInt m = 0;
-      for (size_t r = 0; r < runs_.size(); r += 2) {
-        // One run of bins: a vectorised distance test (the bounds held apart from M, which could alias them).
-        const PetscInt q0 = runs_[r], q1 = runs_[r + 1];
-        PetscInt *Mr = M + m - q0;
 #pragma omp simd
-        for (PetscInt q = q0; q < q1; ++q) {
-          const PetscReal ex = xi - X[q], ey = yi - Y[q], ez = zi - Z[q];
-          Mr[q] = ex * ex + ey * ey + ez * ez < std::max(thr_i, H2[q]);
-        }
-        m += q1 - q0;
+      for (PetscInt m = 0; m < ncand; ++m) {
+        const PetscReal ex = xi - CX[m], ey = yi - CY[m], ez = zi - CZ[m];
+        M[m] = ex * ex + ey * ey + ez * ez < std::max(thr_i, CH2[m]);
       }
-      PetscInt n = 0;
-      m = 0;
-      for (size_t r = 0; r < runs_.size(); r += 2)
-        for (PetscInt q = runs_[r]; q < runs_[r + 1]; ++q, ++m) {
-          out[n] = I[q];
-          n += M[m] & (I[q] != i);
-        }
+      const PetscInt n = AppendMasked(CI, M, ncand, i, out);
       begin_[i] = (PetscInt)npairs;
       end_[i] = (PetscInt)(npairs + n);
       npairs += n;

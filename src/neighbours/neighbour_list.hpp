@@ -36,7 +36,8 @@ class NeighbourList {
  private:
   std::vector<PetscInt> begin_, end_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
   std::vector<PetscReal> hbuild_, cell_hmax_, xbin_, hbin_;  // xbin_: x, y, z in bin order, one block each
-  std::vector<PetscInt> runs_, cand_m_;  // runs_: [q0, q1) pairs of the bins within reach of a bin
+  std::vector<PetscInt> runs_, cand_m_, cand_id_;  // runs_: [q0, q1) pairs of the bins within reach of a bin
+  std::vector<PetscReal> cand_x_;                   // a bin's candidates: x, y, z, reach^2, one block each
   int dim_ = 3;
   PetscReal shrink_ = 0;
   PetscInt npairs_ = 0;
