@@ -1,5 +1,6 @@
 #include "parallel/halo.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace spmhd {
@@ -54,7 +55,11 @@ PetscErrorCode Halo::Build(const ParticleStore &store, PetscInt nown, const Pets
   const PetscMPIInt size = store.Size(), me = store.Rank();
   MPI_Comm comm = PetscObjectComm((PetscObject)store.swarm);
   std::vector<std::array<PetscReal, 3>> blo(size), bhi(size);
-  for (PetscMPIInt r = 0; r < size; ++r) store.RankBox(r, blo[r].data(), bhi[r].data());
+  PetscReal ulo[3] = {PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL}, uhi[3] = {-PETSC_MAX_REAL, -PETSC_MAX_REAL, -PETSC_MAX_REAL};
+  for (PetscMPIInt r = 0; r < size; ++r) {
+    store.RankBox(r, blo[r].data(), bhi[r].data());
+    for (int d = 0; d < 3; ++d) ulo[d] = std::min(ulo[d], blo[r][d]), uhi[d] = std::max(uhi[d], bhi[r][d]);
+  }
   // Periodic image range per axis (several images when width exceeds the box length).
   int nimg[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d)
@@ -68,9 +73,21 @@ PetscErrorCode Halo::Build(const ParticleStore &store, PetscInt nown, const Pets
     PetscReal inner = PETSC_MAX_REAL;
     for (int d = 0; d < dim; ++d) inner = std::min(inner, std::min(xp[d] - mylo[d], myhi[d] - xp[d]));
     if (inner > width) continue;
-    for (int i = -nimg[0]; i <= nimg[0]; ++i)
-      for (int j = -nimg[1]; j <= nimg[1]; ++j)
-        for (int k = -nimg[2]; k <= nimg[2]; ++k) {
+    // The image shifts along each axis: 0, and those whose image lies within `width` of the union
+    // of the blocks along that axis (mostly none or one, instead of all 2 nimg of them).
+    int shifts[3][17], nsh[3] = {1, 1, 1};
+    for (int d = 0; d < 3; ++d) shifts[d][0] = 0;
+    for (int d = 0; d < dim; ++d) {
+      nsh[d] = 0;
+      for (int s = -nimg[d]; s <= nimg[d]; ++s) {
+        const PetscReal y = xp[d] + s * dom.L(d);
+        if (s == 0 || (y > ulo[d] - width && y < uhi[d] + width)) shifts[d][nsh[d]++] = s;
+      }
+    }
+    for (int a = 0; a < nsh[0]; ++a)
+      for (int b = 0; b < nsh[1]; ++b)
+        for (int c = 0; c < nsh[2]; ++c) {
+          const int i = shifts[0][a], j = shifts[1][b], k = shifts[2][c];
           const int ijk[3] = {i, j, k};
           PetscReal y[3] = {0, 0, 0};
           for (int d = 0; d < 3; ++d) y[d] = xp[d] + (d < dim ? ijk[d] * dom.L(d) : 0.0);
