@@ -87,8 +87,9 @@ inline GradSums Gradients(const Gathered &g, PetscReal h, int dim, PetscReal sig
   const PetscReal *v0 = g.dv[0], *v1 = g.dv[1], *v2 = g.dv[2], *e0 = g.db[0], *e1 = g.db[1], *e2 = g.db[2];
 #pragma omp simd reduction(+ : dvv, c0, c1, c2, b00, b01, b02, b10, b11, b12, b20, b21, b22)
   for (PetscInt k = 0; k < g.n; ++k) {
-    const PetscReal rr = std::sqrt(r2[k]);
-    const PetscReal w = r2[k] > 0 ? m[k] * K::df(rr * hinv) / rr : 0.0;
+    // (max: no 1/0 in a lane of a coincident pair, which -fp_trap would stop on)
+    const PetscReal rr = std::sqrt(r2[k]), rinv = 1.0 / std::sqrt(std::max(r2[k], PETSC_MIN_REAL));
+    const PetscReal w = r2[k] > 0 ? m[k] * K::df(rr * hinv) * rinv : 0.0;
     dvv += w * (v0[k] * x0[k] + v1[k] * x1[k] + v2[k] * x2[k]);
     c0 += w * (v1[k] * x2[k] - v2[k] * x1[k]);
     c1 += w * (v2[k] * x0[k] - v0[k] * x2[k]);
