@@ -12,11 +12,9 @@ namespace spmhd {
 
 namespace {
 
-// AppendMasked may write this many entries past the ones it keeps.
-constexpr size_t kAppendSlack = 16;
-
 // out[0..n) = the ids[k] with mask[k] != 0 and ids[k] != self, in order; returns n. With AVX-512,
-// 16 candidates at a time are compressed in a register and stored whole (up to 15 entries past n).
+// 16 candidates at a time are compressed in a register and stored whole (entries n..n+15, all
+// below len since n <= k: out needs room for len entries, as without it).
 inline PetscInt AppendMasked(const PetscInt *ids, const PetscInt *mask, PetscInt len, PetscInt self, PetscInt *out) {
   PetscInt n = 0, k = 0;
 #if defined(__AVX512F__)
@@ -118,8 +116,8 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   const PetscReal *X = xbin_.data(), *Y = X + nloc, *Z = Y + nloc, *H2 = hbin_.data();
   const PetscInt *I = cell_items_.data();
   // The search goes bin by bin. The bins within reach of bin B (the gap between the two below
-  // radius * max(h) of either) form, row by row along x, contiguous runs of particles; every owned
-  // particle of B tests each run into a mask, then appends the masked ones.
+  // radius * max(h) of either) form, row by row along x, contiguous runs of particles, gathered into
+  // B's candidate arrays; every owned particle of B tests them into a mask, then appends the masked ones.
   PetscInt reach[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d) reach[d] = (PetscInt)std::ceil(radius * hmax * inv[d] * (1 - 1e-12));
   AssignTight(begin_, nown, (PetscInt)0);
@@ -183,9 +181,9 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     for (PetscInt qi = cell_start_[cc]; qi < cell_start_[cc + 1]; ++qi) {
       const PetscInt i = I[qi];
       if (i >= nown) continue;
-      if (nbr_.size() < npairs + (size_t)ncand + kAppendSlack) {
+      if (nbr_.size() < npairs + (size_t)ncand) {
         const double mean = ndone ? (double)npairs / ndone : (double)ncand;
-        ResizeTight(nbr_, npairs + (size_t)ncand + kAppendSlack + (size_t)(1.05 * mean * (nown - ndone)));
+        ResizeTight(nbr_, npairs + (size_t)ncand + (size_t)(1.05 * mean * (nown - ndone)));
       }
       ++ndone;
       PetscInt *out = nbr_.data() + npairs;

@@ -64,6 +64,10 @@ PetscErrorCode Halo::Build(const ParticleStore &store, PetscInt nown, const Pets
   int nimg[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d)
     if (dom.periodic[d]) nimg[d] = (int)std::ceil(width / dom.L(d));
+  for (int d = 0; d < dim; ++d)  // the image code below packs shifts of -8..8 per axis
+    PetscCheck(nimg[d] <= 8, PetscObjectComm((PetscObject)store.swarm), PETSC_ERR_SUP,
+               "Halo width %g is more than 8 periodic lengths of axis %d (%g): the box is too thin for the smoothing lengths", (double)width, d,
+               (double)dom.L(d));
   // Records to send: per destination rank, pairs (local index, packed image code).
   std::vector<std::vector<PetscInt>> send(size);
   const PetscReal *mylo = blo[me].data(), *myhi = bhi[me].data();

@@ -27,6 +27,7 @@ inline uint64_t Spread3(uint64_t v) {
 // Particles are ordered along the Z-order curve of a grid kSortSub times finer than the DMDA cells,
 // so that a particle's neighbours lie close to it in memory (the pair loops then hit the cache).
 constexpr PetscInt64 kSortSub = 4;
+constexpr PetscInt64 kMortonMax = PetscInt64(1) << 21;  // Spread3 takes 21 bits per axis
 
 }  // namespace
 
@@ -200,7 +201,7 @@ PetscErrorCode ParticleStore::WrapAndAssign() {
   PetscFunctionReturn(0);
 }
 
-// Permute every swarm field so that local particles are ordered by DMDA cell, then by global id:
+// Permute every swarm field so that local particles are in Z order of the sub-cell grid, then by global id:
 // neighbours sit close in memory (cache locality of the pair loops) and the order is a
 // deterministic function of the state, so runs and restarts reproduce to the last bit.
 PetscErrorCode ParticleStore::SortZOrder() {
@@ -217,7 +218,7 @@ PetscErrorCode ParticleStore::SortZOrder() {
     PetscInt64 c[3] = {0, 0, 0};
     for (int d = 0; d < dom_.dim; ++d) {
       const PetscInt64 cd = (PetscInt64)std::floor((sf[p * nvar + d] - glo_[d]) / dx_[d] * kSortSub);
-      c[d] = std::min(std::max<PetscInt64>(cd, 0), kSortSub * M_[d] - 1);
+      c[d] = std::min(std::max<PetscInt64>(cd, 0), std::min<PetscInt64>(kSortSub * M_[d], kMortonMax) - 1);  // no wrap past 21 bits
     }
     key[p] = {(PetscInt64)(Spread3(c[0]) | Spread3(c[1]) << 1 | Spread3(c[2]) << 2), g[p]};
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/tight.hpp"
 
@@ -15,7 +16,7 @@ namespace {
 struct Gathered {
   PetscInt n = 0, cap = 0;
   std::vector<PetscReal> buf;
-  PetscReal *r2, *m, *dx[3], *dv[3], *db[3];
+  PetscReal *r2 = nullptr, *m = nullptr, *dx[3] = {}, *dv[3] = {}, *db[3] = {};
   void Reserve(PetscInt len) {
     if (len <= cap) return;
     cap = len;
@@ -88,7 +89,7 @@ inline GradSums Gradients(const Gathered &g, PetscReal h, int dim, PetscReal sig
 #pragma omp simd reduction(+ : dvv, c0, c1, c2, b00, b01, b02, b10, b11, b12, b20, b21, b22)
   for (PetscInt k = 0; k < g.n; ++k) {
     // (max: no 1/0 in a lane of a coincident pair, which -fp_trap would stop on)
-    const PetscReal rr = std::sqrt(r2[k]), rinv = 1.0 / std::sqrt(std::max(r2[k], PETSC_MIN_REAL));
+    const PetscReal rr = std::sqrt(r2[k]), rinv = 1.0 / std::sqrt(std::max(r2[k], std::numeric_limits<PetscReal>::min()));
     const PetscReal w = r2[k] > 0 ? m[k] * K::df(rr * hinv) * rinv : 0.0;
     dvv += w * (v0[k] * x0[k] + v1[k] * x1[k] + v2[k] * x2[k]);
     c0 += w * (v1[k] * x2[k] - v2[k] * x1[k]);

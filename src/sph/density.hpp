@@ -2,7 +2,7 @@
 // solved per particle by Newton-Raphson to a relative tolerance (bisection when Newton fails),
 // the grad-h term Omega_i = 1 + h_i/(dim rho_i) sum_j m_j dW_ij/dh_i, and div v, |curl v|
 // (Price 2012, J. Comput. Phys. 231, 759, sec. 3.2-3.4); with -mhd_ar tp13 also the resistivity switch
-// alpha_B = h |grad B|/|B| from the same pair loop.
+// alpha_B = h |grad B|/|B|, summed with div v and curl v once, at the converged h.
 #pragma once
 #include "sph/local.hpp"
 

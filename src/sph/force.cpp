@@ -86,7 +86,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   PetscReal *pu = pbuf.data() + 4 * cap, *ppsi = pbuf.data() + 5 * cap, *paB = pbuf.data() + 6 * cap;
   PetscReal *out[kOut];
   for (int o = 0; o < kOut; ++o) out[o] = pbuf.data() + (7 + o) * (size_t)cap;
-  const bool heat_u = adiabatic && alpha_u > 0, alphaB_j = MHD && resist && !ar_const;
+  const bool heat_u = adiabatic && alpha_u > 0, alphaB_j = INDUCTION && resist && !ar_const;
   // Weights of the optional pair terms (the pair loop tests no option): conductivity, Lagrangian
   // induction, symmetric grad psi, constant and averaged alpha_B.
   const PetscReal w_cond = heat_u ? alpha_u : 0.0, w_lag = lagrangian ? 1.0 : 0.0, w_sym = constrained ? 1.0 : 0.0;
@@ -118,7 +118,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       for (int d = 0; d < 3; ++d) px[d][n] = dx[d];
       pr2[n] = r2;
       if (heat_u) pu[n] = xj[iu];
-      if (MHD && cleaning) ppsi[n] = lp.psi[j];
+      if (INDUCTION && cleaning) ppsi[n] = lp.psi[j];
       if (alphaB_j) paB[n] = Q[(size_t)j * kNq + qAlphaB];
       n += (to_i || to_j) && (r2 < r2i || r2 < R2 * hj * hj) && r2 > 0;
     }
