@@ -15,7 +15,7 @@ function(spmhd_mpi_test)
   set_tests_properties(${T_NAME} PROPERTIES PROCESSORS ${T_NP} TIMEOUT 900)
 endfunction()
 
-foreach(t IN ITEMS test_kernels test_riemann test_sedov test_snapshot_io)
+foreach(t IN ITEMS test_kernels test_riemann test_sedov test_snapshot_io test_neighbours)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${t}.cpp)
     spmhd_test_exe(${t} unit/${t}.cpp)
   endif()
@@ -28,6 +28,9 @@ if(TARGET test_riemann)
 endif()
 if(TARGET test_sedov)
   add_test(NAME unit.sedov COMMAND test_sedov)
+endif()
+if(TARGET test_neighbours)
+  add_test(NAME unit.neighbours COMMAND test_neighbours)
 endif()
 if(TARGET test_snapshot_io)
   spmhd_mpi_test(NAME unit.snapshot_io.np1 NP 1 COMMAND $<TARGET_FILE:test_snapshot_io>)
@@ -76,7 +79,7 @@ endforeach()
 # every kernel, integrator, formulation and resistive scheme for a few steps (case.smoke), the bad
 # inputs and their error paths, restart and kill during a write, the snapshot I/O on 1 and 2 ranks,
 # the resistive operator, and (in their directories) render.maps, render.png and the installed package.
-set_tests_properties(unit.kernels unit.riemann unit.snapshot_io.np1 unit.snapshot_io.np2 resist.operator.2d.np1
+set_tests_properties(unit.kernels unit.riemann unit.neighbours unit.snapshot_io.np1 unit.snapshot_io.np2 resist.operator.2d.np1
                      resist.operator.2d.np2 case.smoke case.bad_input case.help case.restart case.snapshot_kill
                      PROPERTIES LABELS sanitize)
 spmhd_test_exe(mhd_derivs cases/mhd_derivs.cpp)

@@ -101,6 +101,14 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     cell_hmax_[pc[p]] = std::max(cell_hmax_[pc[p]], h[p]);
   }
   for (PetscInt c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  // The largest h of each row of bins along x (a row out of reach of a bin at that h is skipped
+  // without a test per bin) and the bins that hold owned particles (the only ones searched: with
+  // individual time steps, the active particles among many others).
+  const PetscInt nrow = nc[1] * nc[2];
+  AssignTight(row_hmax_, nrow, (PetscReal)0);
+  for (PetscInt c = 0; c < ncell; ++c) row_hmax_[c / nc[0]] = std::max(row_hmax_[c / nc[0]], cell_hmax_[c]);
+  AssignTight(cell_owned_, ncell, (char)0);
+  for (PetscInt p = 0; p < nown; ++p) cell_owned_[pc[p]] = 1;
   ResizeDiscard(cell_items_, nloc);
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
@@ -134,9 +142,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     return g * g;
   };
   for (PetscInt cc = 0; cc < ncell; ++cc) {
-    PetscInt nmine = 0;
-    for (PetscInt q = cell_start_[cc]; q < cell_start_[cc + 1]; ++q) nmine += I[q] < nown;
-    if (!nmine) continue;
+    if (!cell_owned_[cc]) continue;
     const PetscInt c[3] = {cc % nc[0], (cc / nc[0]) % nc[1], cc / (nc[0] * nc[1])};
     const PetscReal hB = cell_hmax_[cc];
     runs_.clear();
@@ -146,13 +152,18 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
       for (PetscInt cy = std::max<PetscInt>(0, c[1] - reach[1]); cy <= std::min<PetscInt>(nc[1] - 1, c[1] + reach[1]); ++cy) {
         const PetscReal gyz = gz + (dim > 1 ? gap2(cy - c[1], bin[1]) : 0.0);
         const PetscInt row = nc[0] * (cy + nc[1] * cz);
+        // No bin of the row lies within reach at h = max(hB, the row's largest h) beyond ext bins
+        // along x: (|dx| - 1) bin_x < sqrt(lim) there.
+        const PetscReal hr = std::max(hB, row_hmax_[cy + nc[1] * cz]), lim = r2fac * hr * hr - gyz;
+        if (lim <= 0) continue;
+        const PetscInt ext = std::min(reach[0], (PetscInt)(std::sqrt(lim) * inv[0]) + 1);
         auto in_reach = [&](PetscInt cx) {
           const PetscReal hb = std::max(hB, cell_hmax_[row + cx]);
           return gyz + gap2(cx - c[0], bin[0]) < r2fac * hb * hb;
         };
         // The run from the first to the last bin of the row within reach (bins between them that
         // are not only cost a distance test each).
-        PetscInt lo = std::max<PetscInt>(0, c[0] - reach[0]), hi = std::min<PetscInt>(nc[0] - 1, c[0] + reach[0]);
+        PetscInt lo = std::max<PetscInt>(0, c[0] - ext), hi = std::min<PetscInt>(nc[0] - 1, c[0] + ext);
         while (lo <= hi && !in_reach(lo)) ++lo;
         while (hi >= lo && !in_reach(hi)) --hi;
         if (lo > hi) continue;
@@ -227,6 +238,71 @@ bool NeighbourList::Track(PetscInt nloc, const PetscReal *x, PetscInt stride, Pe
   }
   shrink_ = 2 * std::sqrt(d2max) / kernel_radius;
   return true;
+}
+
+void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, const char *mark, PetscReal radius,
+                     char *keep) {
+  PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hsum = 0;
+  for (int d = 0; d < dim; ++d) lo[d] = PETSC_MAX_REAL, hi[d] = -PETSC_MAX_REAL;
+  for (PetscInt p = 0; p < nloc; ++p) {
+    for (int d = 0; d < dim; ++d) lo[d] = std::min(lo[d], x[p * stride + d]), hi[d] = std::max(hi[d], x[p * stride + d]);
+    hsum += h[p];
+  }
+  PetscReal w = nloc && hsum > 0 ? radius * hsum / nloc : 1;
+  PetscInt nc[3] = {1, 1, 1};
+  for (;;) {
+    for (int d = 0; d < dim; ++d) nc[d] = (PetscInt)((hi[d] - lo[d]) / w) + 1;
+    if ((double)nc[0] * nc[1] * nc[2] <= (double)nloc + 64) break;
+    w *= 2;
+  }
+  const PetscInt ncell = nc[0] * nc[1] * nc[2];
+  ResizeDiscard(cell_, nloc);
+  AssignTight(hall_, ncell, (PetscReal)0);
+  AssignTight(hmark_, ncell, (PetscReal)-1);
+  for (PetscInt p = 0; p < nloc; ++p) {
+    PetscInt c = 0;
+    for (int d = dim - 1; d >= 0; --d) c = c * nc[d] + std::min<PetscInt>(nc[d] - 1, (PetscInt)((x[p * stride + d] - lo[d]) / w));
+    cell_[p] = c;
+    hall_[c] = std::max(hall_[c], h[p]);
+    if (mark[p]) hmark_[c] = std::max(hmark_[c], h[p]);
+  }
+  // sat_: the count of marked cells in [0, i) x [0, j) x [0, k), (nc + 1)^3 entries
+  const PetscInt s0 = nc[0] + 1, s1 = nc[1] + 1;
+  AssignTight(sat_, (size_t)s0 * s1 * (nc[2] + 1), (PetscInt)0);
+  auto S = [&](PetscInt i, PetscInt j, PetscInt k) -> PetscInt & { return sat_[i + s0 * (j + s1 * k)]; };
+  for (PetscInt k = 0; k < nc[2]; ++k)
+    for (PetscInt j = 0; j < nc[1]; ++j)
+      for (PetscInt i = 0; i < nc[0]; ++i)
+        S(i + 1, j + 1, k + 1) = (hmark_[i + nc[0] * (j + nc[1] * k)] >= 0) + S(i, j + 1, k + 1) + S(i + 1, j, k + 1) + S(i + 1, j + 1, k) -
+                                 S(i, j, k + 1) - S(i, j + 1, k) - S(i + 1, j, k) + S(i, j, k);
+  AssignTight(near_, ncell, (char)0);
+  // Two particles r apart lie at most ceil(r / w) cells apart along each axis.
+  auto span = [&](PetscReal hh, PetscInt c, PetscInt a[3], PetscInt b[3]) {
+    const PetscReal r = std::ceil(radius * hh / w);
+    const PetscInt ci[3] = {c % nc[0], (c / nc[0]) % nc[1], c / (nc[0] * nc[1])};
+    for (int d = 0; d < 3; ++d) {
+      const PetscInt rr = r < (PetscReal)nc[d] ? (PetscInt)r : nc[d];
+      a[d] = std::max<PetscInt>(0, ci[d] - rr), b[d] = std::min<PetscInt>(nc[d] - 1, ci[d] + rr);
+    }
+  };
+  for (PetscInt c = 0; c < ncell; ++c) {
+    PetscInt a[3], b[3];
+    if (hmark_[c] >= 0) {  // within a marked particle's reach
+      span(hmark_[c], c, a, b);
+      for (PetscInt k = a[2]; k <= b[2]; ++k)
+        for (PetscInt j = a[1]; j <= b[1]; ++j)
+          for (PetscInt i = a[0]; i <= b[0]; ++i) near_[i + nc[0] * (j + nc[1] * k)] = 1;
+    }
+  }
+  for (PetscInt c = 0; c < ncell; ++c) {
+    if (near_[c] || hall_[c] <= 0) continue;
+    PetscInt a[3], b[3];  // a marked cell within the reach of this cell's largest h
+    span(hall_[c], c, a, b);
+    const PetscInt n = S(b[0] + 1, b[1] + 1, b[2] + 1) - S(a[0], b[1] + 1, b[2] + 1) - S(b[0] + 1, a[1], b[2] + 1) - S(b[0] + 1, b[1] + 1, a[2]) +
+                       S(a[0], a[1], b[2] + 1) + S(a[0], b[1] + 1, a[2]) + S(b[0] + 1, a[1], a[2]) - S(a[0], a[1], a[2]);
+    near_[c] = n > 0;
+  }
+  for (PetscInt p = 0; p < nloc; ++p) keep[p] = near_[cell_[p]];
 }
 
 }  // namespace spmhd

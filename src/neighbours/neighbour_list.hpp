@@ -11,6 +11,21 @@
 
 namespace spmhd {
 
+// The particles that can pair with a marked one: keep[j] != 0 for every j (of nloc) with
+// r_ij < radius max(h_i, h_j) for some marked i (the marked ones included), and some more. Cells
+// of a coarse grid (side radius times the mean h) are kept when a marked particle's reach
+// (radius times the largest marked h of its cell) or one of theirs (the cell's largest h) spans
+// the cell distance between them; individual time steps search only around the active particles.
+class ReachMask {
+ public:
+  void Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, const char *mark, PetscReal radius, char *keep);
+
+ private:
+  std::vector<PetscInt> cell_, sat_;        // each particle's cell; prefix sums of the marked cells
+  std::vector<PetscReal> hall_, hmark_;     // per cell: the largest h, the largest marked h (-1: none)
+  std::vector<char> near_;                  // the cell is kept
+};
+
 class NeighbourList {
  public:
   // x: positions of nloc particles with stride `stride`; h: smoothing lengths (nloc);
@@ -37,6 +52,8 @@ class NeighbourList {
   std::vector<PetscInt> begin_, end_, nbr_, cell_start_, cell_items_, bin_of_, fill_;  // reused across builds
   std::vector<PetscReal> hbuild_, cell_hmax_, xbin_, hbin_;  // xbin_: x, y, z in bin order, one block each
   std::vector<PetscInt> runs_, cand_m_, cand_id_;  // runs_: [q0, q1) pairs of the bins within reach of a bin
+  std::vector<PetscReal> row_hmax_;               // the largest h of each row of bins along x
+  std::vector<char> cell_owned_;                  // the bin holds an owned particle
   std::vector<PetscReal> cand_x_;                   // a bin's candidates: x, y, z, reach^2, one block each
   int dim_ = 3;
   PetscReal shrink_ = 0;

@@ -1,5 +1,7 @@
 #include "parallel/halo.hpp"
 
+#include "core/tight.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -151,6 +153,18 @@ PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) 
       for (int d = 0; d < 3; ++d) y[d] += shift_[g][d];
     }
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local) const {
+  PetscFunctionBegin;
+  const PetscInt nloc = nown_ + nghost_;
+  ResizeTight(cols_, (size_t)nloc * nc);
+  for (PetscInt p = 0; p < nown_; ++p)
+    for (PetscInt c = 0; c < nc; ++c) cols_[p * nc + c] = local[p * k + c0 + c];
+  PetscCall(Bcast(nc, cols_.data(), -1));
+  for (PetscInt p = nown_; p < nloc; ++p)
+    for (PetscInt c = 0; c < nc; ++c) local[p * k + c0 + c] = cols_[p * nc + c];
   PetscFunctionReturn(0);
 }
 

@@ -25,6 +25,8 @@ class Halo {
   // Fill ghost records (k reals each) of `local` (size (nown + nghost) * k) from the owned ones.
   // If shift_offset >= 0, the ghost's periodic shift is added to reals [shift_offset, +3).
   PetscErrorCode Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const;
+  // Only the reals [c0, c0 + nc) of each row of k (the rest of the ghosts' rows stays as it was).
+  PetscErrorCode BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local) const;
   // The reverse, one integer per particle: each owned entry of `local` becomes the largest of
   // itself and its ghosts' entries (on every rank that holds one).
   PetscErrorCode ReduceMax(PetscInt *local) const;
@@ -42,6 +44,7 @@ class Halo {
   std::vector<std::array<PetscReal, 3>> shift_;
   mutable std::map<PetscInt, MPI_Datatype> units_;
   mutable std::vector<PetscInt> leaf_;  // ReduceMax's copy of the leaves
+  mutable std::vector<PetscReal> cols_;  // BcastColumns' packed rows
 };
 
 }  // namespace spmhd

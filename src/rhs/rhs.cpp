@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "core/events.hpp"
 #include "core/guards.hpp"
@@ -120,54 +121,67 @@ PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
 }
 
 // The active set of an evaluation with individual time steps: lc_ holds the active owned
-// particles first (its "owned" ones) and every other particle of lp_ after them (inactive owned
-// ones and ghosts, which only act on the active), so that the passes run unchanged on it.
+// particles first (its "owned" ones), then the other particles of lp_ that can pair with one of
+// them (inactive owned ones and ghosts, which only act on the active; ReachMask at the h of lp_
+// and the list's reach), in lp_'s order, so that the passes run unchanged on it.
 // perm_[c] is the lp_ slot of lc_ slot c.
 void Rhs::GatherActive(const std::vector<char> &active) {
+  const PetscInt nown = lp_.nown, nloc = lp_.nloc, nvar = lp_.nvar;
+  AssignTight(act_mark_, nloc, (char)0);
+  for (PetscInt p = 0; p < nown; ++p) act_mark_[p] = active[p];
+  ResizeTight(hbuf_, nloc);
+  for (PetscInt p = 0; p < nloc; ++p) hbuf_[p] = lp_.Q(p, qH);
+  ResizeTight(act_keep_, nloc);
+  reach_.Mark((int)par_.dim, nloc, lp_.S.data(), nvar, hbuf_.data(), act_mark_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
+              act_keep_.data());
   perm_.clear();
-  for (PetscInt p = 0; p < lp_.nown; ++p)
+  for (PetscInt p = 0; p < nown; ++p)
     if (active[p]) perm_.push_back(p);
   lc_.nown = (PetscInt)perm_.size();
-  for (PetscInt p = 0; p < lp_.nown; ++p)
-    if (!active[p]) perm_.push_back(p);
-  for (PetscInt p = lp_.nown; p < lp_.nloc; ++p) perm_.push_back(p);
-  lc_.nloc = lp_.nloc;
-  lc_.nvar = lp_.nvar;
-  ResizeTight(lc_.S, lp_.S.size());
-  for (PetscInt c = 0; c < lc_.nloc; ++c) std::copy_n(&lp_.S[perm_[c] * lp_.nvar], lp_.nvar, &lc_.S[c * lp_.nvar]);
-  ResizeTight(lc_.q, lp_.q.size());
+  for (PetscInt p = 0; p < nloc; ++p)
+    if (act_keep_[p] && (p >= nown || !active[p])) perm_.push_back(p);
+  lc_.nloc = (PetscInt)perm_.size();
+  lc_.nvar = nvar;
+  ResizeTight(lc_.S, lc_.nloc * nvar);
+  for (PetscInt c = 0; c < lc_.nloc; ++c) {
+    const PetscReal *src = &lp_.S[perm_[c] * nvar];
+    PetscReal *dst = &lc_.S[c * nvar];
+    for (PetscInt k = 0; k < nvar; ++k) dst[k] = src[k];
+  }
+  ResizeTight(lc_.q, lc_.nloc * kNq);
   CopyActive(false, 0);
 }
 
 // q (and from_slot 1: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
 // slots into lp_; otherwise every lc_ slot from c = first on is taken from lp_.
 void Rhs::CopyActive(bool to_lp, PetscInt first, bool fields) {
-  auto copy = [&](std::vector<PetscReal> &full, std::vector<PetscReal> &comp, PetscInt k) {
+  auto copy = [&](std::vector<PetscReal> &full, std::vector<PetscReal> &comp, auto kc) {
+    constexpr PetscInt k = decltype(kc)::value;  // a row width known here: no library call per row
     if (full.empty()) return;
-    comp.resize(full.size());
+    ResizeTight(comp, lc_.nloc * k);
     if (to_lp) {
       for (PetscInt c = 0; c < lc_.nown; ++c) std::copy_n(&comp[c * k], k, &full[perm_[c] * k]);
     } else {
       for (PetscInt c = first; c < lc_.nloc; ++c) std::copy_n(&full[perm_[c] * k], k, &comp[c * k]);
     }
   };
-  copy(lp_.q, lc_.q, kNq);
+  copy(lp_.q, lc_.q, std::integral_constant<PetscInt, kNq>());
   if (!fields) return;
-  copy(lp_.B, lc_.B, 3);
-  copy(lp_.psi, lc_.psi, 1);
+  copy(lp_.B, lc_.B, std::integral_constant<PetscInt, 3>());
+  copy(lp_.psi, lc_.psi, std::integral_constant<PetscInt, 1>());
   lc_.ch = lp_.ch;
   lc_.sigma_clean = lp_.sigma_clean;
 }
 
-// The ghosts' q from their owners; with an active set, its owned slots go to lp_ first and its
-// other slots come back from lp_.
-PetscErrorCode Rhs::SyncGhostQ(bool compact) {
+// The ghosts' q from their owners; with an active set, its owned slots go to lp_ first and the
+// set is gathered again (the grown h may reach particles it left out).
+PetscErrorCode Rhs::SyncGhostQ(const std::vector<char> *active) {
   PetscFunctionBegin;
-  if (compact) CopyActive(true, 0);
+  if (active) CopyActive(true, 0);
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-  if (compact) CopyActive(false, lc_.nown);
+  if (active) GatherActive(*active);
   PetscFunctionReturn(0);
 }
 
@@ -228,7 +242,11 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
     ResizeDiscard(lp_.S, lp_.nloc * nvar);
-    ResizeDiscard(lp_.q, lp_.nloc * kNq);  // the ghosts' come whole from their owners below
+    // The ghosts' rows come from their owners below (m and h first, the whole rows after the EOS);
+    // new memory starts at zero.
+    const bool fresh_q = lp_.q.size() != (size_t)(lp_.nloc * kNq);
+    ResizeDiscard(lp_.q, lp_.nloc * kNq);
+    if (fresh_q) std::fill(lp_.q.begin() + nown * kNq, lp_.q.end(), 0.0);
     std::fill(lp_.q.begin(), lp_.q.begin() + nown * kNq, 0.0);
     std::copy(u, u + nown * nvar, lp_.S.begin());
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
@@ -280,7 +298,9 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     }
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
     PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
-    PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+    // The search and the density pass read the ghosts' m and h only; their whole rows come after the EOS.
+    static_assert(qM == 0 && qH == 1, "m and h lead the rows of q");
+    PetscCall(halo_.BcastColumns(kNq, qM, 2, lp_.q.data()));
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
     if (compact) GatherActive(*active);
     LocalParticles &L = compact ? lc_ : lp_;
@@ -307,7 +327,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
       if (!outgrown) break;
       PetscCall(HDiverges(pass, outgrown));
-      PetscCall(SyncGhostQ(compact));  // ghosts learn the grown h guesses
+      PetscCall(SyncGhostQ(compact ? active : nullptr));  // ghosts learn the grown h guesses
     }
     if (compact) {
       CopyActive(true, 0);
@@ -568,21 +588,35 @@ PetscErrorCode Rhs::NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, P
   PetscCall(halo_.Bcast(1, k.data(), -1));
   const LocalParticles &L = last_compact_ ? lc_ : lp_;
   auto full = [&](PetscInt c) { return last_compact_ ? perm_[c] : c; };
-  const PetscInt *nb = nl_.Data();
+  // x, y, z, h and the bounds k - gap of L's particles in one row each, and their needs, in L's
+  // order: the pair loop reads one row per neighbour.
+  ResizeTight(bin_xh_, 4 * (size_t)L.nloc);
+  ResizeTight(bin_kc_, L.nloc);
+  AssignTight(bin_needc_, L.nloc, (PetscInt)-1);
+  for (PetscInt c = 0; c < L.nloc; ++c) {
+    const PetscReal *x = L.X(c);
+    for (int d = 0; d < 3; ++d) bin_xh_[4 * c + d] = d < par_.dim ? x[d] : 0.0;
+    bin_xh_[4 * c + 3] = L.Q(c, qH);
+    bin_kc_[c] = (PetscInt)(k[full(c)] - gap);
+  }
+  const PetscInt *nb = nl_.Data(), *kc = bin_kc_.data();
+  const PetscReal *xh = bin_xh_.data();
+  PetscInt *nc = bin_needc_.data();
   const PetscReal R2 = kernels::Radius(par_.kernel) * kernels::Radius(par_.kernel);
   for (PetscInt c = 0; c < L.nown; ++c) {
-    const PetscInt i = full(c);
-    const PetscReal *xi = L.X(c), hi = L.Q(c, qH);
+    const PetscReal *xi = xh + 4 * c;
+    PetscInt need_i = nc[c];
     for (PetscInt m = nl_.Begin(c); m < nl_.End(c); ++m) {
-      const PetscReal *xj = L.X(nb[m]), hij = std::max(hi, L.Q(nb[m], qH));
-      PetscReal r2 = 0;
-      for (int d = 0; d < par_.dim; ++d) r2 += (xi[d] - xj[d]) * (xi[d] - xj[d]);
-      if (r2 >= R2 * hij * hij) continue;
-      const PetscInt j = full(nb[m]);
-      need[i] = std::max(need[i], (PetscInt)(k[j] - gap));
-      need[j] = std::max(need[j], (PetscInt)(k[i] - gap));
+      const PetscInt j = nb[m];
+      const PetscReal *xj = xh + 4 * j, hij = std::max(xi[3], xj[3]);
+      const PetscReal ex = xi[0] - xj[0], ey = xi[1] - xj[1], ez = xi[2] - xj[2];
+      if (ex * ex + ey * ey + ez * ez >= R2 * hij * hij) continue;
+      need_i = std::max(need_i, kc[j]);
+      nc[j] = std::max(nc[j], kc[c]);
     }
+    nc[c] = std::max(nc[c], need_i);
   }
+  for (PetscInt c = 0; c < L.nloc; ++c) need[full(c)] = std::max(need[full(c)], nc[c]);
   PetscCall(halo_.ReduceMax(need.data()));
   for (PetscInt p = 0; p < nown; ++p) need_owned[p] = std::max(need_owned[p], (PetscReal)need[p]);
   PetscFunctionReturn(0);

@@ -96,7 +96,7 @@ class Rhs {
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active = nullptr);
   void GatherActive(const std::vector<char> &active);
   void CopyActive(bool to_lp, PetscInt first, bool fields = false);
-  PetscErrorCode SyncGhostQ(bool compact);
+  PetscErrorCode SyncGhostQ(const std::vector<char> *active);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite);
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
@@ -121,9 +121,13 @@ class Rhs {
   LocalParticles lc_;
   std::vector<PetscInt> perm_;
   std::vector<PetscReal> rates_c_, dt_each_;
+  ReachMask reach_;                       // which particles of lp_ the active set needs
+  std::vector<char> act_mark_, act_keep_;
   bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)
   std::vector<PetscReal> bin_k_;   // NeighbourBinBound's bins of owned + ghosts
   std::vector<PetscInt> bin_need_; // and their bounds
+  std::vector<PetscReal> bin_xh_;      // x, y, z, h of the last pass's particles (rows of 4)
+  std::vector<PetscInt> bin_kc_, bin_needc_;  // their k - gap and bounds, in its order
   std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
   std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
