@@ -153,10 +153,11 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
         const PetscReal gyz = gz + (dim > 1 ? gap2(cy - c[1], bin[1]) : 0.0);
         const PetscInt row = nc[0] * (cy + nc[1] * cz);
         // No bin of the row lies within reach at h = max(hB, the row's largest h) beyond ext bins
-        // along x: (|dx| - 1) bin_x < sqrt(lim) there.
+        // along x: (|dx| - 1) bin_x < sqrt(lim) there (worth its square root where that h is
+        // well below the largest: shocks, voids; with h nearly uniform, ext = reach).
         const PetscReal hr = std::max(hB, row_hmax_[cy + nc[1] * cz]), lim = r2fac * hr * hr - gyz;
         if (lim <= 0) continue;
-        const PetscInt ext = std::min(reach[0], (PetscInt)(std::sqrt(lim) * inv[0]) + 1);
+        const PetscInt ext = hr < 0.5 * hmax ? std::min(reach[0], (PetscInt)(std::sqrt(lim) * inv[0]) + 1) : reach[0];
         auto in_reach = [&](PetscInt cx) {
           const PetscReal hb = std::max(hB, cell_hmax_[row + cx]);
           return gyz + gap2(cx - c[0], bin[0]) < r2fac * hb * hb;
