@@ -853,18 +853,20 @@ reliability)
   rm $W/kill/snap_00009.h5; same_run $W/ref $W/kill
   # Item 7: SIGTERM through mpiexec once snap_00001 exists: non-zero exit, the signal named, a
   # restart snapshot; the restart from it repeats the uninterrupted run bit for bit.
-  # (RK4 here: four RHS per step leave the signal time to arrive before the run ends)
-  run $OT -ts_type rk -output_dir $W/ref4
-  $OT -ts_type rk -output_dir $W/sig > $W/sig.log 2>&1 & pid=$!
-  for i in $(seq 200); do [ -f $W/sig/snap_00001.xmf ] && break; sleep 0.05; done
+  # (RK4 to t = 0.6 here, about 3.5 s on 2 cores: the signal takes up to a second through mpiexec,
+  # and the run must not end before it arrives, also under load)
+  OT4="$OT -ts_type rk -t_final 0.6"
+  run $OT4 -output_dir $W/ref4
+  $OT4 -output_dir $W/sig > $W/sig.log 2>&1 & pid=$!
+  for i in $(seq 400); do [ -f $W/sig/snap_00001.xmf ] && break; sleep 0.05; done
   kill -TERM $pid; wait $pid; rc=$?
   check "exit status after SIGTERM" $rc "!=" 0
   grep -q "stopped by SIGTERM after step" $W/sig.log && echo "ok   $(grep -m1 'stopped by' $W/sig.log)" || { echo "FAIL no SIGTERM message"; cat $W/sig.log; fail=1; }
-  run $OT -ts_type rk -output_dir $W/sig -restart $W/sig
+  run $OT4 -output_dir $W/sig -restart $W/sig
   same_run $W/ref4 $W/sig
   # -max_walltime: the same from inside (stops after the step that passes 1 s).
-  expect "stopped by -max_walltime" $OT -ts_type rk -output_dir $W/wall -max_walltime 1
-  run $OT -ts_type rk -output_dir $W/wall -restart $W/wall
+  expect "stopped by -max_walltime" $OT4 -output_dir $W/wall -max_walltime 1
+  run $OT4 -output_dir $W/wall -restart $W/wall
   same_run $W/ref4 $W/wall
   # SIGINT on one rank: exit status 128 + 2.
   $BIN -options_file $O/orszag_tang.opts -ts_type rk -nx 32 -t_final 0.3 -quiet -output_dir $W/int > $W/int.log 2>&1 & pid=$!
