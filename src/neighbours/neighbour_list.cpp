@@ -45,6 +45,11 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   std::copy_n(h, nloc, hbuild_.begin());
   dim_ = dim;
   shrink_ = 0;
+  if (nloc == 0) {  // no particle (a rank with no active one): an empty list, no bins
+    begin_.clear(), end_.clear(), cell_items_.clear(), xbin_.clear();
+    npairs_ = 0;
+    PetscFunctionReturn(0);
+  }
   PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hmax = 0;
   for (int d = 0; d < dim; ++d) {
     lo[d] = PETSC_MAX_REAL;
@@ -243,6 +248,7 @@ bool NeighbourList::Track(PetscInt nloc, const PetscReal *x, PetscInt stride, Pe
 
 void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, const char *mark, PetscReal radius,
                      char *keep) {
+  if (nloc == 0) return;
   PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hsum = 0;
   for (int d = 0; d < dim; ++d) lo[d] = PETSC_MAX_REAL, hi[d] = -PETSC_MAX_REAL;
   for (PetscInt p = 0; p < nloc; ++p) {

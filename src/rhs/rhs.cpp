@@ -149,12 +149,12 @@ void Rhs::GatherActive(const std::vector<char> &active) {
     for (PetscInt k = 0; k < nvar; ++k) dst[k] = src[k];
   }
   ResizeTight(lc_.q, lc_.nloc * kNq);
-  CopyActive(false, 0);
+  CopyActive(false);
 }
 
-// q (and from_slot 1: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
-// slots into lp_; otherwise every lc_ slot from c = first on is taken from lp_.
-void Rhs::CopyActive(bool to_lp, PetscInt first, bool fields) {
+// q (and with fields: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
+// slots into lp_; otherwise every lc_ slot is taken from lp_.
+void Rhs::CopyActive(bool to_lp, bool fields) {
   auto copy = [&](std::vector<PetscReal> &full, std::vector<PetscReal> &comp, auto kc) {
     constexpr PetscInt k = decltype(kc)::value;  // a row width known here: no library call per row
     if (full.empty()) return;
@@ -162,7 +162,7 @@ void Rhs::CopyActive(bool to_lp, PetscInt first, bool fields) {
     if (to_lp) {
       for (PetscInt c = 0; c < lc_.nown; ++c) std::copy_n(&comp[c * k], k, &full[perm_[c] * k]);
     } else {
-      for (PetscInt c = first; c < lc_.nloc; ++c) std::copy_n(&full[perm_[c] * k], k, &comp[c * k]);
+      for (PetscInt c = 0; c < lc_.nloc; ++c) std::copy_n(&full[perm_[c] * k], k, &comp[c * k]);
     }
   };
   copy(lp_.q, lc_.q, std::integral_constant<PetscInt, kNq>());
@@ -177,7 +177,7 @@ void Rhs::CopyActive(bool to_lp, PetscInt first, bool fields) {
 // set is gathered again (the grown h may reach particles it left out).
 PetscErrorCode Rhs::SyncGhostQ(const std::vector<char> *active) {
   PetscFunctionBegin;
-  if (active) CopyActive(true, 0);
+  if (active) CopyActive(true);
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
@@ -242,11 +242,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nvar = nvar;
     lp_.nloc = nown + halo_.NumGhosts();
     ResizeDiscard(lp_.S, lp_.nloc * nvar);
-    // The ghosts' rows come from their owners below (m and h first, the whole rows after the EOS);
-    // new memory starts at zero.
-    const bool fresh_q = lp_.q.size() != (size_t)(lp_.nloc * kNq);
-    ResizeDiscard(lp_.q, lp_.nloc * kNq);
-    if (fresh_q) std::fill(lp_.q.begin() + nown * kNq, lp_.q.end(), 0.0);
+    ResizeDiscard(lp_.q, lp_.nloc * kNq);  // the ghosts' rows come from their owners below (m and h first, whole after the EOS)
     std::fill(lp_.q.begin(), lp_.q.begin() + nown * kNq, 0.0);
     std::copy(u, u + nown * nvar, lp_.S.begin());
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
@@ -330,7 +326,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscCall(SyncGhostQ(compact ? active : nullptr));  // ghosts learn the grown h guesses
     }
     if (compact) {
-      CopyActive(true, 0);
+      CopyActive(true);
       ResizeTight(lp_.curlv, nown);
       for (PetscInt c = 0; c < lc_.nown; ++c) lp_.curlv[perm_[c]] = lc_.curlv[c];
     }
@@ -373,7 +369,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     LocalParticles &L = compact ? lc_ : lp_;
     const PetscInt nact = L.nown;
     auto slot = [&](PetscInt c) { return compact ? perm_[c] : c; };  // owned slot of L's particle c
-    if (compact) CopyActive(false, 0, true);  // the fields and the ghosts' results into the active set
+    if (compact) CopyActive(false, true);  // the fields and the ghosts' results into the active set
     for (PetscInt c = 0; c < nact; ++c) {
       const PetscInt p = slot(c);
       PetscReal *a = &aux[p * kNaux];

@@ -95,7 +95,7 @@ class Rhs {
  private:
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active = nullptr);
   void GatherActive(const std::vector<char> &active);
-  void CopyActive(bool to_lp, PetscInt first, bool fields = false);
+  void CopyActive(bool to_lp, bool fields = false);
   PetscErrorCode SyncGhostQ(const std::vector<char> *active);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite);
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
@@ -116,8 +116,9 @@ class Rhs {
   PetscInt64 prep_id_ = -1;              // Vec (id, state) that lp_ was last prepared at by PrepareAt
   PetscObjectState prep_state_ = -1;
   LocalParticles lp_;
-  // Individual time steps: the active set (active owned particles first, then every other slot
-  // of lp_), perm_[c] the lp_ slot of its slot c, its rates and each particle's own step limit.
+  // Individual time steps: the active set (active owned particles first, then the particles of
+  // lp_ that can pair with one of them), perm_[c] the lp_ slot of its slot c, its rates and each
+  // particle's own step limit.
   LocalParticles lc_;
   std::vector<PetscInt> perm_;
   std::vector<PetscReal> rates_c_, dt_each_;
@@ -129,7 +130,7 @@ class Rhs {
   std::vector<PetscReal> bin_xh_;      // x, y, z, h of the last pass's particles (rows of 4)
   std::vector<PetscInt> bin_kc_, bin_needc_;  // their k - gap and bounds, in its order
   std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
-  std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search
+  std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search and the active set's mask
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
   std::vector<PetscReal> divB_last_;
   PetscBool divB_valid_ = PETSC_FALSE;

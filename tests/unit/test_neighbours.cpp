@@ -3,13 +3,15 @@
 //  - NeighbourList::Build lists for each owned particle exactly the j != i with
 //    r_ij < radius max(h_i, h_j) (the mismatches counted: none allowed);
 //  - ReachMask::Mark keeps every particle that can pair with a marked one (missed ones counted:
-//    none allowed), and for a compact marked cluster keeps well under all of them (it prunes).
+//    none allowed), and for a compact marked cluster keeps well under all of them (it prunes);
+//  - both take no particles (a rank without active ones) and particles that all coincide.
 #include "neighbours/neighbour_list.hpp"
 
 #include <petscsys.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 #include <string>
@@ -123,6 +125,21 @@ int main(int argc, char **argv) {
     std::fill(mark.begin(), mark.end(), 0);
     for (PetscInt p = 0; p < c.nown; ++p) mark[p] = std::fabs(c.x[3 * p] - 0.62) < 0.03 && std::fabs(c.x[3 * p + 1] - 0.4) < 0.03;
     TestMask(c, mark, radius, 0.75, tag + " marks beside the bubble");
+  }
+  {  // no particles at all
+    spmhd::NeighbourList nl;
+    const PetscReal origin[3] = {0, 0, 0}, cell[3] = {0.125, 0.125, 0.125};
+    Check(nl.Build(3, 0, 0, nullptr, 3, nullptr, radius, origin, cell, 50.0) == 0 && nl.NumPairs() == 0, "empty: Build gives no pairs");
+    spmhd::ReachMask rm;
+    rm.Mark(3, 0, nullptr, 3, nullptr, nullptr, radius, nullptr);
+    Check(true, "empty: ReachMask::Mark returns");
+  }
+  {  // 40 particles at one point, one marked: each lists the 39 others, all are kept
+    Cloud c{3, 40, 40, std::vector<PetscReal>(120, 0.25), std::vector<PetscReal>(40, 0.1)};
+    TestList(c, radius, "coincident");
+    std::vector<char> mark(40, 0);
+    mark[7] = 1;
+    TestMask(c, mark, radius, 1.0, "coincident");
   }
   const int rc = unit_check::Report("neighbours");
   PetscFinalize();
