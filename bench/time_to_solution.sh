@@ -3,7 +3,8 @@
 # -dim 3 -nx NX -nz NZ on NP ranks to t = 0.5 (as Phantom's orstang at N = 64 512). Prints the wall
 # time, steps, RHS evaluations, the total energy error max_t |E(t) - E(0)|/E(0) (E = etot + eclean
 # from diagnostics.csv), the mean h|div B|/|B| at the end, the peak resident memory per particle
-# (largest rank's peak RSS x ranks / N) and the share of each part of the run from -log_view.
+# (largest rank's peak RSS x ranks / N), the particle-RHS evaluations per second and core over the
+# wall clock and over the RHS's own events, and the share of each part of the run from -log_view.
 #   bench/time_to_solution.sh [BUILD_DIR] [NX, 48] [NZ, 28] [NP, 2] [more options ...]
 set -eu
 B=${1:-build}; NX=${2:-48}; NZ=${3:-28}; NP=${4:-2}
@@ -23,5 +24,7 @@ awk -v N="$N" -v np="$NP" -v wall="$wall" -v rss="$rss_kb" '
   /^Spmhd(Neighbours|Density|Force|Halo|Migrate|Output) / { t[$1] += $4 }
   END {
     printf "N %d  ranks %d  wall %.1f s  steps %d  RHS %d  list builds %d  halo builds %d  migrations %d\n", N, np, wall, steps, rhs, lists, halos, migr
-    printf "part-RHS/s/core (wall clock) %.3g  peak RSS %.2f KiB/particle\n", rhs * N / wall / np, rss * np / N
+    trhs = t["SpmhdNeighbours"] + t["SpmhdDensity"] + t["SpmhdForce"] + t["SpmhdHalo"]
+    printf "part-RHS/s/core: wall clock %.3g, RHS events (neighbours + density + force + halo, as bench/throughput.sh) %.3g  peak RSS %.2f KiB/particle\n",
+      rhs * N / wall / np, rhs * N / trhs / np, rss * np / N
     printf "share of wall:"; for (k in t) printf "  %s %.1f%%", substr(k, 6), 100 * t[k] / wall; printf "\n" }' "$W/log"

@@ -662,13 +662,13 @@ roberts_reference)
   check "truncation error N = 6" $(awk -v a=${R[6]} -v b=${R[10]} 'BEGIN{d=a-b; print d<0?-d:d}') "<" 1e-4
   check "truncation error N = 8" $(awk -v a=${R[8]} -v b=${R[10]} 'BEGIN{d=a-b; print d<0?-d:d}') "<" 1e-6
   check "truncation error shrinks, (N = 4 / N = 8)^2" $(awk -v a=${R[4]} -v b=${R[8]} -v c=${R[10]} 'BEGIN{print (a-c)^2/((b-c)^2+1e-300)}') ">" 100
-  # SPH (options/roberts_flow.opts at its nx 12, fit from t = 10; t_final 20: the local rate is
-  # constant to 1e-3 from t = 11) against the reference E_mag rate 2 Re s at Rm = 5
-  # (reference 0.21416, 0.27827, 0.16687 at k_z = 0.3, 0.5, 0.8). Measured SPH: 0.2200 (+2.7%),
-  # 0.2746 (-1.3%), 0.1485 (-11%). k_z = 0.8 misses 5% at nx 12: the error is the resolution, second
-  # order (s = 0.1251, 0.1485, 0.1566 at nx 8, 12, 16; errors 0.042, 0.018, 0.010), and the Richardson
-  # extrapolation of nx 8 and 12 (order 2) lands on the reference (0.1672, +0.2%); that is asserted.
-  O="-options_file $(dirname $0)/../../options/roberts_flow.opts -t_final 20 -output_dt 0 -quiet"
+  # SPH (options/roberts_flow.opts at its nx 20, fit from t = 10; t_final 16 here, 30 in the file:
+  # the fitted rate moves by under 1% between the two) against the reference E_mag rate 2 Re s at
+  # Rm = 5 (reference 0.21416, 0.27827, 0.16687 at k_z = 0.3, 0.5, 0.8). Measured SPH at nx 20:
+  # 0.2152 (+0.5%), 0.2772 (-0.4%), 0.1604 (-3.9%). The error is the resolution, second order:
+  # at k_z = 0.8 s = 0.1251, 0.1485, 0.1566, 0.1604 at nx 8, 12, 16, 20 (fit to t = 20), error
+  # 2.6/nx^2; at nx 12 k_z = 0.8 misses by 11%.
+  O="-options_file $(dirname $0)/../../options/roberts_flow.opts -t_final 16 -output_dt 0 -quiet"
   rate() { sed -n 's/^growth rate of E_mag: s = \([^ ]*\).*/\1/p' $W/log; }
   declare -A REFS
   for kz in 0.3 0.5 0.8; do run $REF -kz $kz -rm 5; REFS[$kz]=$(sed -n 's/.*E_mag growth rate: \([^ ]*\).*/\1/p' $W/log); done
@@ -676,34 +676,39 @@ roberts_reference)
   for kz in 0.3 0.5 0.8; do
     run $MPI -n 2 $BIN $O -roberts_kz $kz -output_dir $W/s$kz
     SR[$kz]=$(rate)
-  done
-  for kz in 0.3 0.5; do
-    check "SPH vs reference E_mag rate, Rm = 5, k_z = $kz (SPH ${SR[$kz]}, reference ${REFS[$kz]}): relative difference" \
+    check "SPH (the case's nx 20) vs reference E_mag rate, Rm = 5, k_z = $kz (SPH ${SR[$kz]}, reference ${REFS[$kz]}): relative difference" \
       $(awk -v a=${SR[$kz]} -v b=${REFS[$kz]} 'BEGIN{d=(a-b)/b; print d<0?-d:d}') "<" 0.05
   done
+  # The convergence behind it, at nx 12 (a resolution override): the error at k_z = 0.8 falls as
+  # nx^-2 (ratio (20/12)^2 = 2.78; 2.84 measured), and the Richardson extrapolation of nx 12 and
+  # 20 lands on the reference (+0.13% measured).
+  O12="$O -nx 12"
+  run $MPI -n 2 $BIN $O12 -roberts_kz 0.8 -output_dir $W/s12
+  s12=$(rate)
+  check "k_z = 0.8: SPH error nx 12 / nx 20 (order 2: 2.78)" $(awk -v a=$s12 -v b=${SR[0.8]} -v r=${REFS[0.8]} 'BEGIN{print (r-a)/(r-b)}') ">" 2.2
+  check "k_z = 0.8: Richardson (nx 12, 20) vs reference ${REFS[0.8]}: relative difference" \
+    $(awk -v a=$s12 -v b=${SR[0.8]} -v r=${REFS[0.8]} 'BEGIN{x=b+(b-a)/(400/144-1); d=(x-r)/r; print d<0?-d:d}') "<" 0.01
   # The B formulation on the same fixed particles (Eulerian dB/dt = curl(v x B) by the difference curl,
-  # mhd/potentials.cpp) against the vector potential at nx 12, k_z = 0.5: 0.274488 vs 0.274489 measured
-  # (on the uniform lattice the difference operators commute, so the two are one scheme up to the
-  # initial B = curl A); div B (mean h|div B|/|B|) stays at round-off, 2.6e-16 measured; with
+  # mhd/potentials.cpp) against the vector potential, both at nx 12, k_z = 0.5: equal to the 6 printed
+  # digits (on the uniform lattice the difference operators commute, so the two are one scheme up
+  # to the initial B = curl A); div B (mean h|div B|/|B|) stays at round-off, 2.6e-16 measured; with
   # constrained cleaning the same rate (psi stays 0; measured, not run here).
+  run $MPI -n 2 $BIN $O12 -output_dir $W/a12
+  sa12=$(rate)
   for cl in none; do
-    run $MPI -n 2 $BIN $O -mhd_formulation b -mhd_cleaning $cl -output_dir $W/b$cl
-    check "B formulation ($cl cleaning) vs vector potential, k_z = 0.5: relative difference of the rates" \
-      $(awk -v a=$(rate) -v b=${SR[0.5]} 'BEGIN{d=(a-b)/b; print d<0?-d:d}') "<" 0.05
+    run $MPI -n 2 $BIN $O12 -mhd_formulation b -mhd_cleaning $cl -output_dir $W/b$cl
+    check "B formulation ($cl cleaning) vs vector potential, k_z = 0.5, nx 12: relative difference of the rates" \
+      $(awk -v a=$(rate) -v b=$sa12 'BEGIN{d=(a-b)/b; print d<0?-d:d}') "<" 1e-4
     check "B formulation ($cl cleaning): largest mean h|div B|/|B|" $(awk -F, 'NR>1&&$11>m{m=$11} END{print m+0}' $W/b$cl/diagnostics.csv) "<" 1e-10
   done
-  run $MPI -n 2 $BIN $O -roberts_kz 0.8 -nx 8 -output_dir $W/s8
-  s8=$(rate)
-  check "k_z = 0.8: SPH error nx 8 / nx 12 (order 2: 2.25)" $(awk -v a=$s8 -v b=${SR[0.8]} -v r=${REFS[0.8]} 'BEGIN{print (r-a)/(r-b)}') ">" 1.8
-  check "k_z = 0.8: Richardson (nx 8, 12) vs reference ${REFS[0.8]}: relative difference" \
-    $(awk -v a=$s8 -v b=${SR[0.8]} -v r=${REFS[0.8]} 'BEGIN{x=b+(b-a)/1.25; d=(x-r)/r; print d<0?-d:d}') "<" 0.02
-  # Critical Rm at k_z = 0.5: reference 1.74672 (bisection of the eigenvalue). SPH at nx 12: s = -0.0809
-  # and +0.0448 at Rm = 1.5 and 2 (reference -0.0703, +0.0557); their linear zero, 1.822, is +4.3%.
+  # Critical Rm at k_z = 0.5: reference 1.74672 (bisection of the eigenvalue). SPH at nx 12 (a
+  # resolution override): s = -0.0809 and +0.0448 at Rm = 1.5 and 2 (reference -0.0703, +0.0557);
+  # their linear zero, 1.822, is +4.3%.
   run $REF -kz 0.5 -rm_critical -N 6
   rc=$(sed -n 's/^critical Rm: \([^ ]*\).*/\1/p' $W/log)
-  run $MPI -n 2 $BIN $O -mhd_eta 0.6666666667 -output_dir $W/c1; s1=$(rate)
-  run $MPI -n 2 $BIN $O -mhd_eta 0.5 -output_dir $W/c2; s2=$(rate)
-  check "critical Rm at k_z = 0.5, SPH (zero of s between Rm 1.5 and 2) vs reference $rc: relative difference" \
+  run $MPI -n 2 $BIN $O12 -mhd_eta 0.6666666667 -output_dir $W/c1; s1=$(rate)
+  run $MPI -n 2 $BIN $O12 -mhd_eta 0.5 -output_dir $W/c2; s2=$(rate)
+  check "critical Rm at k_z = 0.5, SPH at nx 12 (zero of s between Rm 1.5 and 2) vs reference $rc: relative difference" \
     $(awk -v a=$s1 -v b=$s2 -v r=$rc 'BEGIN{x=1.5+0.5*(-a)/(b-a); d=(x-r)/r; print d<0?-d:d}') "<" 0.1
   ;;
 potentials_ar)
