@@ -65,27 +65,53 @@ PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std
   PetscCheck(ncells >= size_, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "the DMDA cell grid has %" PetscInt_FMT " cells (cell size >= kernel support %g) but %d ranks: use fewer ranks or a larger problem",
              ncells, (double)cell_min, size_);
-  if (dom.dim == 1) {
-    PetscCall(DMDACreate1d(comm, bt[0], M_[0], 1, 0, nullptr, &da));
-  } else if (dom.dim == 2) {
-    PetscCall(DMDACreate2d(comm, bt[0], bt[1], DMDA_STENCIL_BOX, M_[0], M_[1], PETSC_DECIDE, PETSC_DECIDE, 1, 0, nullptr,
-                           nullptr, &da));
-  } else {
-    PetscCall(DMDACreate3d(comm, bt[0], bt[1], bt[2], DMDA_STENCIL_BOX, M_[0], M_[1], M_[2], PETSC_DECIDE, PETSC_DECIDE,
-                           PETSC_DECIDE, 1, 0, nullptr, nullptr, nullptr, &da));
+  // procs: the process grid (PETSC_DECIDE: PETSc's choice for these cells, or -da_processors_*).
+  auto create = [&](const PetscInt procs[3]) -> PetscErrorCode {
+    PetscFunctionBegin;
+    if (dom.dim == 1) {
+      PetscCall(DMDACreate1d(comm, bt[0], M_[0], 1, 0, nullptr, &da));
+    } else if (dom.dim == 2) {
+      PetscCall(DMDACreate2d(comm, bt[0], bt[1], DMDA_STENCIL_BOX, M_[0], M_[1], procs[0], procs[1], 1, 0, nullptr, nullptr, &da));
+    } else {
+      PetscCall(DMDACreate3d(comm, bt[0], bt[1], bt[2], DMDA_STENCIL_BOX, M_[0], M_[1], M_[2], procs[0], procs[1], procs[2], 1, 0, nullptr,
+                             nullptr, nullptr, &da));
+    }
+    PetscCall(DMSetOptionsPrefix(da, prefix));
+    PetscCall(DMSetFromOptions(da));
+    PetscCall(DMSetUp(da));
+    PetscFunctionReturn(0);
+  };
+  const PetscInt decide[3] = {PETSC_DECIDE, PETSC_DECIDE, PETSC_DECIDE};
+  PetscCall(create(decide));
+  PetscInt m, n, p;  // the cells as the DMDA has them (-da_grid_* may set them) and its process grid
+  PetscCall(DMDAGetInfo(da, nullptr, &M_[0], &M_[1], &M_[2], &m, &n, &p, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr));
+  order_M_ = M_;  // the cells before the rounding below (rank-count independent)
+  {
+    // Equal blocks: along each axis that the grid splits, the cells are rounded down to a multiple
+    // of the ranks along it (cells only grow, so each still holds the kernel support). 15 cells on
+    // 2 ranks gave blocks of 8 and 7 cells: on options/orszag_tang.opts -dim 3 -nx 48 -nz 28 one
+    // rank held 34 272 particles and the other 30 464, and a centred blast (options/sedov.opts)
+    // sat on one rank's side of the boundary.
+    const PetscInt procs[3] = {m, n, p};
+    bool even = true;
+    for (int d = 0; d < dom.dim; ++d)
+      if (procs[d] > 1 && M_[d] % procs[d] != 0) {
+        M_[d] = M_[d] / procs[d] * procs[d];
+        even = false;
+      }
+    if (!even) {
+      PetscCall(DMDestroy(&da));
+      PetscCall(create(procs));
+      PetscCall(DMDAGetInfo(da, nullptr, &M_[0], &M_[1], &M_[2], &m, &n, &p, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr));
+    }
   }
-  PetscCall(DMSetOptionsPrefix(da, prefix));
-  PetscCall(DMSetFromOptions(da));
-  PetscCall(DMSetUp(da));
   PetscCall(DMDASetUniformCoordinates(da, glo_[0], ghi_[0], glo_[1], ghi_[1], glo_[2], ghi_[2]));
-  PetscInt m, n, p;
-  PetscCall(DMDAGetInfo(da, nullptr, nullptr, nullptr, nullptr, &m, &n, &p, nullptr, nullptr, nullptr, nullptr, nullptr,
-                        nullptr));
   procs_ = {m, dom.dim > 1 ? n : 1, dom.dim > 2 ? p : 1};
   const PetscInt *lxyz[3] = {nullptr, nullptr, nullptr};
   PetscCall(DMDAGetOwnershipRanges(da, &lxyz[0], &lxyz[1], &lxyz[2]));
   for (int d = 0; d < 3; ++d) {
     dx_[d] = (ghi_[d] - glo_[d]) / (PetscReal)M_[d];
+    order_dx_[d] = (ghi_[d] - glo_[d]) / (PetscReal)order_M_[d];
     cell_to_proc_[d].assign(M_[d], 0);
     proc_start_[d].assign(procs_[d] + 1, 0);
     for (PetscInt q = 0; q < procs_[d]; ++q) {
@@ -217,8 +243,8 @@ PetscErrorCode ParticleStore::SortZOrder() {
   for (PetscInt p = 0; p < n; ++p) {
     PetscInt64 c[3] = {0, 0, 0};
     for (int d = 0; d < dom_.dim; ++d) {
-      const PetscInt64 cd = (PetscInt64)std::floor((sf[p * nvar + d] - glo_[d]) / dx_[d] * kSortSub);
-      c[d] = std::min(std::max<PetscInt64>(cd, 0), std::min<PetscInt64>(kSortSub * M_[d], kMortonMax) - 1);  // no wrap past 21 bits
+      const PetscInt64 cd = (PetscInt64)std::floor((sf[p * nvar + d] - glo_[d]) / order_dx_[d] * kSortSub);
+      c[d] = std::min(std::max<PetscInt64>(cd, 0), std::min<PetscInt64>(kSortSub * order_M_[d], kMortonMax) - 1);  // no wrap past 21 bits
     }
     key[p] = {(PetscInt64)(Spread3(c[0]) | Spread3(c[1]) << 1 | Spread3(c[2]) << 2), g[p]};
   }

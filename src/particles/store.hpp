@@ -83,6 +83,10 @@ class ParticleStore {
   PetscMPIInt Rank() const { return rank_; }
   const Domain &Dom() const { return dom_; }
   PetscReal CellSize(int d) const { return dx_[d]; }
+  // The cell of the Z order and of the neighbour bins' lattice: the DMDA's before its cells were
+  // rounded to a multiple of the process grid, so the same on every rank count (1-, 2- and 4-rank
+  // runs sum their pairs in the same order).
+  PetscReal OrderCellSize(int d) const { return order_dx_[d]; }
   PetscInt NumCells(int d) const { return M_[d]; }
 
   DM swarm = nullptr;
@@ -93,8 +97,8 @@ class ParticleStore {
   MPI_Comm comm_ = MPI_COMM_NULL;
   PetscMPIInt rank_ = 0, size_ = 1;
   Domain dom_;
-  std::array<PetscReal, 3> glo_{}, ghi_{}, dx_{{1, 1, 1}};
-  std::array<PetscInt, 3> M_{{1, 1, 1}}, procs_{{1, 1, 1}};
+  std::array<PetscReal, 3> glo_{}, ghi_{}, dx_{{1, 1, 1}}, order_dx_{{1, 1, 1}};
+  std::array<PetscInt, 3> M_{{1, 1, 1}}, order_M_{{1, 1, 1}}, procs_{{1, 1, 1}};
   std::array<std::vector<PetscInt>, 3> cell_to_proc_, proc_start_;
   PetscInt64 nglobal_ = 0;
   PetscErrorCode WrapAndAssign();

@@ -111,7 +111,7 @@ PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
   PetscFunctionBegin;
   ResizeTight(hbuf_, L.nloc);
   for (PetscInt p = 0; p < L.nloc; ++p) hbuf_[p] = L.Q(p, qH);
-  const PetscReal dacell[3] = {store_.CellSize(0), store_.CellSize(1), store_.CellSize(2)};
+  const PetscReal dacell[3] = {store_.OrderCellSize(0), store_.OrderCellSize(1), store_.OrderCellSize(2)};
   const PetscReal pairs = kernels::LatticeNeighbours(par_.kernel, par_.hfact, par_.skin, (int)par_.dim);
   PetscCall(nl_.Build((int)par_.dim, L.nown, L.nloc, L.S.data(), L.nvar, hbuf_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
                       grid_lo_.data(), dacell, pairs));
