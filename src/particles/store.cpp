@@ -88,10 +88,10 @@ PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std
   order_M_ = M_;  // the cells before the rounding below (rank-count independent)
   {
     // Equal blocks: along each axis that the grid splits, the cells are rounded down to a multiple
-    // of the ranks along it (cells only grow, so each still holds the kernel support). 15 cells on
-    // 2 ranks gave blocks of 8 and 7 cells: on options/orszag_tang.opts -dim 3 -nx 48 -nz 28 one
-    // rank held 34 272 particles and the other 30 464, and a centred blast (options/sedov.opts)
-    // sat on one rank's side of the boundary.
+    // of the ranks along it (cells only grow, so each still holds the kernel support). An odd
+    // count on 2 ranks gave unequal blocks: 17 cells on options/orszag_tang.opts -dim 3 -nx 48
+    // -nz 28 held 34 272 and 30 464 particles, and 15 on options/sedov.opts -nx 42 put the
+    // centred blast on one rank's side of the boundary.
     const PetscInt procs[3] = {m, n, p};
     bool even = true;
     for (int d = 0; d < dom.dim; ++d)
