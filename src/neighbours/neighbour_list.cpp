@@ -63,8 +63,8 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     hmax = std::max(hmax, h[p]);
   }
   // Bins sized by a typical h rather than the largest: h_ref = the median h (at least hmax/3, which
-  // bounds the search extent), bins of radius * h_ref / kSub aligned with the DMDA grid
-  // (quarter-cell lattice). Each particle searches the bins within radius * hmax but skips a bin
+  // bounds the search extent), bins of radius * h_ref / kSub aligned with the DMDA grid as it was
+  // before its rounding to the ranks (quarter-cell lattice; the same on every rank count). Each particle searches the bins within radius * hmax but skips a bin
   // whose box lies farther than radius * max(h_i, max h in the bin): exact for the pair criterion
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
   // (hbin_ serves as the scratch copy of h here; it gets the bins' reaches below.)

@@ -30,7 +30,7 @@ class NeighbourList {
  public:
   // x: positions of nloc particles with stride `stride`; h: smoothing lengths (nloc);
   // radius: kernel support in units of h, times (1 + skin). Lists are built for i < nown.
-  // origin, cell: corner and cell sizes of the DMDA grid the bins are aligned with; pairs_hint: the
+  // origin, cell: corner and cell sizes of the grid the bins are aligned with (ParticleStore::OrderCellSize); pairs_hint: the
   // expected pairs per owned particle (sizes the list's memory at the first build).
   PetscErrorCode Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h,
                        PetscReal radius, const PetscReal origin[3], const PetscReal cell[3], PetscReal pairs_hint);

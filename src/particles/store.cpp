@@ -24,7 +24,8 @@ inline uint64_t Spread3(uint64_t v) {
   return v;
 }
 
-// Particles are ordered along the Z-order curve of a grid kSortSub times finer than the DMDA cells,
+// Particles are ordered along the Z-order curve of a grid kSortSub times finer than the DMDA cells
+// (as they were before their rounding to the ranks: OrderCellSize),
 // so that a particle's neighbours lie close to it in memory (the pair loops then hit the cache).
 constexpr PetscInt64 kSortSub = 4;
 constexpr PetscInt64 kMortonMax = PetscInt64(1) << 21;  // Spread3 takes 21 bits per axis
@@ -65,8 +66,10 @@ PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std
   PetscCheck(ncells >= size_, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "the DMDA cell grid has %" PetscInt_FMT " cells (cell size >= kernel support %g) but %d ranks: use fewer ranks or a larger problem",
              ncells, (double)cell_min, size_);
-  // procs: the process grid (PETSC_DECIDE: PETSc's choice for these cells, or -da_processors_*).
-  auto create = [&](const PetscInt procs[3]) -> PetscErrorCode {
+  // procs: the process grid (PETSC_DECIDE: PETSc's choice for these cells, or -da_processors_*);
+  // from_options: the DMDA options apply (-da_grid_*, -da_refine, ...: only the first time, since
+  // the re-created grid below takes the cells and ranks that they gave).
+  auto create = [&](const PetscInt procs[3], bool from_options) -> PetscErrorCode {
     PetscFunctionBegin;
     if (dom.dim == 1) {
       PetscCall(DMDACreate1d(comm, bt[0], M_[0], 1, 0, nullptr, &da));
@@ -77,12 +80,12 @@ PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std
                              nullptr, nullptr, &da));
     }
     PetscCall(DMSetOptionsPrefix(da, prefix));
-    PetscCall(DMSetFromOptions(da));
+    if (from_options) PetscCall(DMSetFromOptions(da));
     PetscCall(DMSetUp(da));
     PetscFunctionReturn(0);
   };
   const PetscInt decide[3] = {PETSC_DECIDE, PETSC_DECIDE, PETSC_DECIDE};
-  PetscCall(create(decide));
+  PetscCall(create(decide, true));
   PetscInt m, n, p;  // the cells as the DMDA has them (-da_grid_* may set them) and its process grid
   PetscCall(DMDAGetInfo(da, nullptr, &M_[0], &M_[1], &M_[2], &m, &n, &p, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr));
   order_M_ = M_;  // the cells before the rounding below (rank-count independent)
@@ -101,7 +104,7 @@ PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std
       }
     if (!even) {
       PetscCall(DMDestroy(&da));
-      PetscCall(create(procs));
+      PetscCall(create(procs, false));
       PetscCall(DMDAGetInfo(da, nullptr, &M_[0], &M_[1], &M_[2], &m, &n, &p, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr));
     }
   }

@@ -628,7 +628,7 @@ roberts_dynamo)
   # the critical Rm (about 2 at this k_z: s = +0.016 measured at Rm = 2): E_mag decays, fitted rate
   # s < -0.5 (measured -0.93; pure diffusion of the seed would give -2 eta k_z^2 = -1.0). Rm = 5:
   # E_mag grows, s > 0.1 at nx = 8 and 10, and the two rates agree within 10% (measured 0.264 and
-  # 0.270; 0.2xx at nx = 12 and 16, see the README).
+  # 0.270; 0.2745 at nx 12 and 0.2773 at the case's nx 20, see the README).
   O="-options_file $(dirname $0)/../../options/roberts_flow.opts -diag_every 5 -output_dt 0"
   rate() { sed -n 's/^growth rate of E_mag: s = \([^ ]*\).*/\1/p' $W/log; }
   run $BIN $O -nx 8 -mhd_eta 2 -t_final 10 -fit_growth_from 3 -output_dir $W/low -quiet
@@ -663,9 +663,10 @@ roberts_reference)
   check "truncation error N = 8" $(awk -v a=${R[8]} -v b=${R[10]} 'BEGIN{d=a-b; print d<0?-d:d}') "<" 1e-6
   check "truncation error shrinks, (N = 4 / N = 8)^2" $(awk -v a=${R[4]} -v b=${R[8]} -v c=${R[10]} 'BEGIN{print (a-c)^2/((b-c)^2+1e-300)}') ">" 100
   # SPH (options/roberts_flow.opts at its nx 20, fit from t = 10; t_final 16 here, 30 in the file:
-  # the fitted rate moves by under 1% between the two) against the reference E_mag rate 2 Re s at
+  # from t_final 16 to 20 the fitted rate moves by 0.4%, 0.05% and 0.01% at the three k_z) against the reference E_mag rate 2 Re s at
   # Rm = 5 (reference 0.21416, 0.27827, 0.16687 at k_z = 0.3, 0.5, 0.8). Measured SPH at nx 20:
-  # 0.2152 (+0.5%), 0.2772 (-0.4%), 0.1604 (-3.9%). The error is the resolution, second order:
+  # 0.2152 (+0.5%), 0.2772 (-0.4%), 0.1604 (-3.9%; the bound leaves 1.1%). The error is the
+  # resolution, second order:
   # at k_z = 0.8 s = 0.1251, 0.1485, 0.1566, 0.1604 at nx 8, 12, 16, 20 (fit to t = 20), error
   # 2.6/nx^2; at nx 12 k_z = 0.8 misses by 11%.
   O="-options_file $(dirname $0)/../../options/roberts_flow.opts -t_final 16 -output_dt 0 -quiet"
@@ -702,8 +703,8 @@ roberts_reference)
     check "B formulation ($cl cleaning): largest mean h|div B|/|B|" $(awk -F, 'NR>1&&$11>m{m=$11} END{print m+0}' $W/b$cl/diagnostics.csv) "<" 1e-10
   done
   # Critical Rm at k_z = 0.5: reference 1.74672 (bisection of the eigenvalue). SPH at nx 12 (a
-  # resolution override): s = -0.0809 and +0.0448 at Rm = 1.5 and 2 (reference -0.0703, +0.0557);
-  # their linear zero, 1.822, is +4.3%.
+  # resolution override): s = -0.0809 and +0.0448 at Rm = 1.5 and 2 (fit to t = 20; reference
+  # -0.0703, +0.0557); their linear zero, 1.822, is +4.3% (also to t = 16).
   run $REF -kz 0.5 -rm_critical -N 6
   rc=$(sed -n 's/^critical Rm: \([^ ]*\).*/\1/p' $W/log)
   run $MPI -n 2 $BIN $O12 -mhd_eta 0.6666666667 -output_dir $W/c1; s1=$(rate)
