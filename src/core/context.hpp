@@ -97,6 +97,17 @@ struct Params {
   KinematicParams kin;
 };
 
+// Persistent non-integrated per-particle fields (migrate with the particle, go to restart).
+// aDlnhDt, aTh: d ln h/dt = div v/dim at the evaluation (time aTh) that left aH, for the next h guess;
+// aDlnhDtPrev, aThPrev: the same at the evaluation before (the guess's second-order term).
+// Individual time steps (integrators/block_leapfrog.hpp) only, slots kNauxCore and on: aRho, aOmega,
+// aAlphaB, the density-pass results of the last evaluation (what an inactive particle shows its
+// neighbours); aDtLim, the particle's own step limit from that evaluation; aDtBin, the step of its
+// time-step bin. The field holds StateLayout::naux values per particle: kNaux with individual
+// steps, kNauxCore without (40 bytes per particle less).
+enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, aDlnhDt, aTh, aDlnhDtPrev, aThPrev, kNauxCore,
+                 aRho = kNauxCore, aOmega, aAlphaB, aDtLim, aDtBin, kNaux };
+
 // Which slots of the packed per-particle state hold what; the integrated variables are the
 // `nvar` reals of the swarm field "state" so that the TS Vec is a zero-copy view of it.
 struct StateLayout {
@@ -109,6 +120,7 @@ struct StateLayout {
   PetscInt iA = -1;         // periodic part A' of the vector potential, 3 components
   PetscInt iphi = -1;       // pseudo-Lorenz gauge scalar phi
   PetscInt iealpha = -1, iebeta = -1;  // periodic parts alpha', beta' of the Euler potentials
+  PetscInt naux = kNauxCore;           // values per particle of the swarm field "aux" (enum Aux): kNaux with individual steps
   std::vector<std::pair<std::string, PetscInt>> names;  // slot names for output
   PetscInt Add(const std::string &name, PetscInt ncomp) {
     PetscInt off = nvar;
@@ -134,12 +146,5 @@ struct Domain {
 // vector-potential force (-mhd_vp_force variational, mhd/potentials.cpp).
 enum Q : int { qM = 0, qH, qRho, qOmega, qP, qCs, qAlpha, qFlag, qDivv, qVsig, qAlphaB, qEta, qVpP, kNq };
 
-// Persistent non-integrated per-particle fields (migrate with the particle, go to restart).
-// aDlnhDt, aTh: d ln h/dt = div v/dim at the evaluation (time aTh) that left aH, for the next h guess;
-// aDlnhDtPrev, aThPrev: the same at the evaluation before (the guess's second-order term).
-// Individual time steps (integrators/block_leapfrog.hpp): aRho, aOmega, aAlphaB, the density-pass
-// results of the last evaluation (what an inactive particle shows its neighbours); aDtLim, the
-// particle's own step limit from that evaluation; aDtBin, the step of its time-step bin.
-enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, aDlnhDt, aTh, aDlnhDtPrev, aThPrev, aRho, aOmega, aAlphaB, aDtLim, aDtBin, kNaux };
 
 }  // namespace spmhd

@@ -277,6 +277,7 @@ PetscErrorCode Sim::SetFromOptions() {
   MhdRegisterSlots(par_, &lay_);
 
   PetscCall(st_.SetFromOptions(help));
+  lay_.naux = st_.Blocks() ? kNaux : kNauxCore;  // the bins' slots only where there are bins
   // Keep the full option string for the snapshots.
   char *opts;
   PetscCall(PetscOptionsGetAll(nullptr, &opts));
@@ -288,7 +289,7 @@ PetscErrorCode Sim::SetFromOptions() {
 PetscErrorCode Sim::InsertInitialConditions(const InitialConditions &ic) {
   PetscFunctionBegin;
   const PetscInt n = ic.Count();
-  std::vector<PetscReal> state(n * lay_.nvar, 0.0), aux(n * kNaux, 0.0);
+  std::vector<PetscReal> state(n * lay_.nvar, 0.0), aux(n * lay_.naux, 0.0);
   std::vector<PetscInt64> gid(n);
   const PetscReal alpha0 = ViscosityInitialAlpha(par_);
   for (PetscInt p = 0; p < n; ++p) {
@@ -312,9 +313,9 @@ PetscErrorCode Sim::InsertInitialConditions(const InitialConditions &ic) {
       const PetscReal f = par_.mhd.induction == Induction::BOverRho ? 1.0 / rho : 1.0;
       for (int d = 0; d < 3; ++d) s[lay_.iB + d] = f * ic.B[3 * p + d];
     }
-    aux[p * kNaux + aH] = ic.h[p];
-    aux[p * kNaux + aAlphaCD] = alpha0;
-    aux[p * kNaux + aAlphaLoc] = alpha0;
+    aux[p * lay_.naux + aH] = ic.h[p];
+    aux[p * lay_.naux + aAlphaCD] = alpha0;
+    aux[p * lay_.naux + aAlphaLoc] = alpha0;
     gid[p] = ic.gid.empty() ? ic.id_offset + p : ic.gid[p];
   }
   PetscCall(store_.Add(n, state.data(), gid.data(), ic.m.data(), ic.flag.data(), aux.data()));
@@ -364,7 +365,7 @@ PetscErrorCode Sim::SetUp() {
   m_.grid_lo = ic.grid_lo;
   m_.grid_hi = ic.grid_hi;
   m_.cell_min = kernels::Radius(par_.kernel) * (1 + par_.skin) * hmax;  // DMDA cell >= neighbour-search reach
-  PetscCall(store_.Create(comm_, dom_, m_.grid_lo, m_.grid_hi, m_.cell_min, lay_.nvar, Prefix()));
+  PetscCall(store_.Create(comm_, dom_, m_.grid_lo, m_.grid_hi, m_.cell_min, lay_.nvar, lay_.naux, Prefix()));
   PetscCall(InsertInitialConditions(ic));
   PetscCall(st_.Migrate());
   PetscFunctionReturn(0);

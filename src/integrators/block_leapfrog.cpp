@@ -63,7 +63,7 @@ PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
   {
     SwarmField<PetscReal> aux;
     PetscCall(aux.Get(m_.store.swarm, fields::kAux));
-    for (PetscInt p = 0; p < n; ++p) k[p] = BinFor(aux.data()[p * kNaux + aDtLim], dt_max);
+    for (PetscInt p = 0; p < n; ++p) k[p] = BinFor(aux.data()[p * m_.lay.naux + aDtLim], dt_max);
     PetscCall(aux.Restore());
   }
   for (PetscInt p = 0; p < n; ++p) kfine = std::max(kfine, k[p]);
@@ -85,7 +85,7 @@ PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
   dt_finest_ = std::ldexp(dt_max, -(int)kfine);
   SwarmField<PetscReal> aux;
   PetscCall(aux.Get(m_.store.swarm, fields::kAux));
-  for (PetscInt p = 0; p < n; ++p) aux.data()[p * kNaux + aDtBin] = std::ldexp(dt_max, -(int)k[p]);
+  for (PetscInt p = 0; p < n; ++p) aux.data()[p * m_.lay.naux + aDtBin] = std::ldexp(dt_max, -(int)k[p]);
   PetscCall(aux.Restore());
   PetscFunctionReturn(0);
 }
@@ -98,7 +98,7 @@ PetscErrorCode BlockLeapfrog::ResumeBins() {
   PetscCall(aux.Get(m_.store.swarm, fields::kAux));
   PetscReal finest = PETSC_MAX_REAL;
   for (PetscInt p = 0; p < n; ++p) {
-    const PetscReal *a = aux.data() + p * kNaux;
+    const PetscReal *a = aux.data() + p * m_.lay.naux;
     finest = std::min(finest, a[aDtBin] > 0 ? a[aDtBin] : a[aDtLim]);
   }
   PetscCall(aux.Restore());
@@ -124,7 +124,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     PetscInt bad = -1;
     for (PetscInt p = 0; p < n; ++p) {
       // the bin's step the last block left (or, from a global-step snapshot, the particle's own limit)
-      const PetscReal dtb = a[p * kNaux + aDtBin] > 0 ? a[p * kNaux + aDtBin] : a[p * kNaux + aDtLim];
+      const PetscReal dtb = a[p * m_.lay.naux + aDtBin] > 0 ? a[p * m_.lay.naux + aDtBin] : a[p * m_.lay.naux + aDtLim];
       if (!(dtb > 0)) bad = p;
       k[p] = BinFor(dtb, dt);
       if (k[p] > kTickBits) bad = p;
@@ -187,7 +187,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
       SwarmField<PetscReal> aux;
       PetscCall(aux.Get(m_.store.swarm, fields::kAux));
       for (PetscInt p = 0; p < n; ++p)
-        if (active[p]) dtlim[p] = aux.data()[p * kNaux + aDtLim];
+        if (active[p]) dtlim[p] = aux.data()[p * m_.lay.naux + aDtLim];
       PetscCall(aux.Restore());
     }
     PetscInt bad = 0;
@@ -258,7 +258,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
   nglobal_ += (PetscInt64)n << kmax_block;
   SwarmField<PetscReal> aux;
   PetscCall(aux.Get(m_.store.swarm, fields::kAux));
-  for (PetscInt p = 0; p < n; ++p) aux.data()[p * kNaux + aDtBin] = std::ldexp(dt, -(int)k[p]);
+  for (PetscInt p = 0; p < n; ++p) aux.data()[p * m_.lay.naux + aDtBin] = std::ldexp(dt, -(int)k[p]);
   PetscCall(aux.Restore());
   dt_finest_ = std::ldexp(dt, -(int)kmax);
   PetscFunctionReturn(0);

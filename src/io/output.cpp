@@ -273,7 +273,7 @@ void Output::RestartFields(PetscInt n, const PetscReal *state, const PetscReal *
                            std::vector<PetscReal> *flagr, std::vector<io::FieldView> *all) const {
   const PetscInt nv = lay_.nvar;
   all->push_back({"state", (int)nv, state, "restart"});
-  all->push_back({"aux", (int)kNaux, aux, "restart"});
+  all->push_back({"aux", (int)lay_.naux, aux, "restart"});
   all->push_back({"rate", (int)nv, rate, "restart"});
   flagr->resize(n);
   for (PetscInt p = 0; p < n; ++p) (*flagr)[p] = flag[p];
@@ -345,7 +345,7 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
       const PetscReal Bm = std::sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]);
       err[p] = Bm > 0 ? lp.Q(p, qH) * std::fabs(divB[p]) / Bm : 0;
     }
-    fields.push_back({"B", 3, lp.B.data()});
+    fields.push_back(StridedView("B", 3, lp.BBase(), 0, lp.BStride()));
     fields.push_back({"divB", 1, divB.data()});
     fields.push_back({"curlB", 3, curlB.data()});
     fields.push_back({"divB_err", 1, err.data()});
@@ -410,7 +410,7 @@ PetscErrorCode Output::WriteCrash(std::string *path) {
   const PetscReal *aux = ra.aux.data();
   std::vector<PetscReal> zero;
   std::vector<io::FieldView> all = {StridedView("x", 3, state.data(), lay_.ix, nv), StridedView("v", 3, state.data(), lay_.iv, nv),
-                                    {"m", 1, mass.data()}, StridedView("h", 1, aux, aH, kNaux),
+                                    {"m", 1, mass.data()}, StridedView("h", 1, aux, aH, lay_.naux),
                                     InternalEnergy(lay_, n, state.data(), &zero)};
   const LocalParticles &lp = rhs_.Local();
   PetscInt covered = lp.nown == n ? 1 : 0;
@@ -489,24 +489,26 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
     if (it == sd.fields.end() || sd.ncomp[key] != ncomp) return nullptr;
     return &it->second;
   };
-  const auto *state = need("restart/state", (int)lay_.nvar), *aux = need("restart/aux", (int)kNaux);
-  std::vector<PetscReal> aux_padded;
-  for (const int old_n : {(int)aDlnhDtPrev, (int)aRho}) {
-    if (aux || !need("restart/aux", old_n)) continue;
+  const int na = (int)lay_.naux;
+  const auto *state = need("restart/state", (int)lay_.nvar), *aux = need("restart/aux", na);
+  std::vector<PetscReal> aux_conv;
+  for (const int old_n : {(int)aDlnhDtPrev, (int)kNauxCore, (int)kNaux}) {
+    if (aux || old_n == na || !need("restart/aux", old_n)) continue;
     // Written before the h guess kept its previous d ln h/dt (6 columns: the first guesses are
-    // linear again) or before individual time steps (8 columns: their slots start empty).
+    // linear again), by a run without individual time steps (8 columns: the bins' slots start
+    // empty) or with them (13 columns: a run without them drops the bins' slots).
     const auto &ao = sd.fields["restart/aux"];
     const size_t n = ao.size() / old_n;
-    aux_padded.assign(n * kNaux, 0.0);
+    aux_conv.assign(n * na, 0.0);
     for (size_t p = 0; p < n; ++p) {
-      std::copy(&ao[p * old_n], &ao[(p + 1) * old_n], &aux_padded[p * kNaux]);
+      std::copy_n(&ao[p * old_n], std::min(old_n, na), &aux_conv[p * na]);
       if (old_n == aDlnhDtPrev) {
-        aux_padded[p * kNaux + aDlnhDtPrev] = ao[p * old_n + aDlnhDt];
-        aux_padded[p * kNaux + aThPrev] = ao[p * old_n + aTh];
+        aux_conv[p * na + aDlnhDtPrev] = ao[p * old_n + aDlnhDt];
+        aux_conv[p * na + aThPrev] = ao[p * old_n + aTh];
       }
     }
-    aux = &aux_padded;
-    sd.fields.erase("restart/aux");  // the padded copy replaces it
+    aux = &aux_conv;
+    sd.fields.erase("restart/aux");  // the converted copy replaces it
   }
   const auto *rate = need("restart/rate", (int)lay_.nvar), *m = need("m", 1), *flag = need("restart/flag", 1);
   PetscCheck(state && aux && rate && m && flag, m_.comm, PETSC_ERR_FILE_UNEXPECTED,
@@ -550,7 +552,7 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   m_.cell_min = R("cell_min");
   PetscCheck(m_.cell_min > 0, m_.comm, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: lacks the domain attributes of a spmhd snapshot", file.c_str());
   m_.setup = sd.meta.setup;
-  PetscCall(store_.Create(m_.comm, m_.dom, m_.grid_lo, m_.grid_hi, m_.cell_min, lay_.nvar, m_.Prefix()));
+  PetscCall(store_.Create(m_.comm, m_.dom, m_.grid_lo, m_.grid_hi, m_.cell_min, lay_.nvar, lay_.naux, m_.Prefix()));
   {
     std::vector<PetscInt> fl(sd.nlocal);
     for (PetscInt p = 0; p < sd.nlocal; ++p) fl[p] = (PetscInt)(*flag)[p];
@@ -565,7 +567,7 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   // The swarm holds the particles now: the rows read go before the migration allocates its buffers.
   sd.fields.clear();
   std::vector<PetscInt64>().swap(sd.ids);
-  std::vector<PetscReal>().swap(aux_padded);
+  std::vector<PetscReal>().swap(aux_conv);
   PetscCall(st_.Migrate());
   PetscCall(st_.Resume(sd.meta.time, sd.meta.step, R("dt_next")));
   next_output_ = R("next_output");

@@ -13,14 +13,20 @@ void MhdRegisterSlots(const Params &par, StateLayout *lay) {
 }
 
 void MhdFillFields(const Params &par, const StateLayout &lay, PetscInt begin, PetscInt end, LocalParticles &lp) {
-  if ((PetscInt)lp.B.size() < 3 * lp.nloc) ResizeTight(lp.B, 3 * lp.nloc);
-  if ((PetscInt)lp.psi.size() < lp.nloc) ResizeTight(lp.psi, lp.nloc);
   const bool over_rho = par.mhd.induction == Induction::BOverRho;
+  if (over_rho) {
+    lp.iBS = -1;
+    if ((PetscInt)lp.B.size() < 3 * lp.nloc) ResizeTight(lp.B, 3 * lp.nloc);
+  } else {  // B is read from its state slot: no copy
+    lp.iBS = lay.iB;
+    std::vector<PetscReal>().swap(lp.B);
+  }
+  if ((PetscInt)lp.psi.size() < lp.nloc) ResizeTight(lp.psi, lp.nloc);
   const PetscReal psifac = par.mhd.cleaning == Cleaning::Constrained ? lp.ch : 1.0;
   for (PetscInt i = begin; i < end; ++i) {
     const PetscReal *s = &lp.S[i * lay.nvar];
-    const PetscReal f = over_rho ? lp.Q(i, qRho) : 1.0;
-    for (int d = 0; d < 3; ++d) lp.B[3 * i + d] = f * s[lay.iB + d];
+    if (over_rho)
+      for (int d = 0; d < 3; ++d) lp.B[3 * i + d] = lp.Q(i, qRho) * s[lay.iB + d];
     lp.psi[i] = lay.ipsi >= 0 ? psifac * s[lay.ipsi] : 0.0;
   }
 }

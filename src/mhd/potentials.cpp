@@ -70,6 +70,7 @@ PetscErrorCode RatesB(const Params &par, const StateLayout &lay, const Neighbour
 
 // Resizes the B / psi / rate work arrays of a potential formulation (psi stays 0: no cleaning).
 void PotentialArrays(LocalParticles &lp) {
+  lp.iBS = -1;
   if ((PetscInt)lp.B.size() < 3 * lp.nloc) ResizeTight(lp.B, 3 * lp.nloc);
   AssignTight(lp.psi, lp.nloc, 0.0);
   AssignTight(lp.prate, 4 * lp.nown, 0.0);
@@ -317,7 +318,7 @@ PetscErrorCode FieldVPT(const Params &par, const StateLayout &lay, const Neighbo
     if (corrected) {
       PetscCheck(InverseMoment(dim, M, C), PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
                  "-mhd_vp_curl corrected: singular moment matrix at a particle with %" PetscInt_FMT " neighbours (use -mhd_vp_curl difference)",
-                 nl.End(i) - nl.Begin(i));
+                 nl.Count(i));
     } else {
       for (int k = 0; k < 3; ++k) C[k][k] = -1.0 / (lp.Q(i, qOmega) * lp.Q(i, qRho));
     }

@@ -38,16 +38,17 @@ inline PetscInt AppendMasked(const PetscInt *ids, const PetscInt *mask, PetscInt
 }  // namespace
 
 PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride,
-                                    const PetscReal *h, PetscReal radius, const PetscReal origin[3],
+                                    const PetscReal *hin, PetscInt hstride, PetscReal radius, const PetscReal origin[3],
                                     const PetscReal dacell[3], PetscReal pairs_hint) {
   PetscFunctionBegin;
   ResizeDiscard(hbuild_, nloc);
-  std::copy_n(h, nloc, hbuild_.begin());
+  for (PetscInt p = 0; p < nloc; ++p) hbuild_[p] = hin[p * hstride];
+  const PetscReal *h = hbuild_.data();
   dim_ = dim;
   shrink_ = 0;
   if (nloc == 0) {  // no particle (a rank with no active one): an empty list, no bins
-    begin_.clear(), end_.clear(), cell_items_.clear(), xbin_.clear();
-    npairs_ = 0;
+    begin_.clear(), count_.clear(), cell_items_.clear(), xbin_.clear();
+    npairs_ = 0, nbytes_ = 0;
     PetscFunctionReturn(0);
   }
   PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hmax = 0;
@@ -67,11 +68,11 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // before its rounding to the ranks (quarter-cell lattice; the same on every rank count). Each particle searches the bins within radius * hmax but skips a bin
   // whose box lies farther than radius * max(h_i, max h in the bin): exact for the pair criterion
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
-  // (hbin_ serves as the scratch copy of h here; it gets the bins' reaches below.)
-  ResizeDiscard(hbin_, nloc);
-  std::copy_n(h, nloc, hbin_.begin());
-  std::nth_element(hbin_.begin(), hbin_.begin() + nloc / 2, hbin_.end());
-  const PetscReal href = nloc ? std::max(hbin_[nloc / 2], hmax / 3) : hmax;
+  // The arrays used only here (h2bin, pc, fill) are freed at the end, so that they take no memory
+  // while the list is used. (h2bin serves as the scratch copy of h here; it gets the reaches below.)
+  std::vector<PetscReal> h2bin(h, h + nloc);
+  std::nth_element(h2bin.begin(), h2bin.begin() + nloc / 2, h2bin.end());
+  const PetscReal href = nloc ? std::max(h2bin[nloc / 2], hmax / 3) : hmax;
   const PetscReal reachlen = std::max(radius * href, PETSC_SMALL);
   PetscReal bin[3] = {1, 1, 1}, blo[3] = {0, 0, 0};
   PetscInt nc[3] = {1, 1, 1};
@@ -94,8 +95,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     for (int d = 0; d < dim; ++d) c[d] = std::min<PetscInt>(nc[d] - 1, std::max<PetscInt>(0, (PetscInt)((y[d] - blo[d]) * inv[d])));
   };
   // Counting sort of particles into cells, and the largest h of each cell.
-  std::vector<PetscInt> &pc = bin_of_;
-  ResizeDiscard(pc, nloc);
+  std::vector<PetscInt> pc(nloc);
   AssignTight(cell_start_, ncell + 1, (PetscInt)0);
   AssignTight(cell_hmax_, ncell, (PetscReal)0);
   for (PetscInt p = 0; p < nloc; ++p) {
@@ -115,8 +115,10 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   AssignTight(cell_owned_, ncell, (char)0);
   for (PetscInt p = 0; p < nown; ++p) cell_owned_[pc[p]] = 1;
   ResizeDiscard(cell_items_, nloc);
-  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill_[pc[p]]++] = p;
+  {
+    std::vector<PetscInt> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill[pc[p]]++] = p;
+  }
   // Positions (0 on inactive axes) and squared reaches radius^2 h^2 in bin order, one array each:
   // the candidate loops below read them contiguously.
   const PetscReal r2fac = radius * radius;
@@ -124,22 +126,22 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   for (PetscInt q = 0; q < nloc; ++q) {
     const PetscInt j = cell_items_[q];
     for (int d = 0; d < 3; ++d) xbin_[d * (size_t)nloc + q] = d < dim ? x[j * stride + d] : 0.0;
-    hbin_[q] = r2fac * h[j] * h[j];
+    h2bin[q] = r2fac * h[j] * h[j];
   }
-  const PetscReal *X = xbin_.data(), *Y = X + nloc, *Z = Y + nloc, *H2 = hbin_.data();
+  const PetscReal *X = xbin_.data(), *Y = X + nloc, *Z = Y + nloc, *H2 = h2bin.data();
   const PetscInt *I = cell_items_.data();
   // The search goes bin by bin. The bins within reach of bin B (the gap between the two below
   // radius * max(h) of either) form, row by row along x, contiguous runs of particles, gathered into
   // B's candidate arrays; every owned particle of B tests them into a mask, then appends the masked ones.
   PetscInt reach[3] = {0, 0, 0};
   for (int d = 0; d < dim; ++d) reach[d] = (PetscInt)std::ceil(radius * hmax * inv[d] * (1 - 1e-12));
-  AssignTight(begin_, nown, (PetscInt)0);
-  AssignTight(end_, nown, (PetscInt)0);
-  // nbr_ keeps its size from the last build, or starts at 15% over the expected pairs; where that
-  // is short it grows to the pairs so far plus, for the owned particles still to come, 5% more than
-  // the mean so far.
-  if (nbr_.size() < (size_t)(nown * pairs_hint)) ResizeDiscard(nbr_, (size_t)(1.15 * nown * pairs_hint));
-  size_t npairs = 0, ncand_max = 0;
+  AssignTight(begin_, nown, (std::uint32_t)0);
+  AssignTight(count_, nown, (PetscInt)0);
+  // code_ keeps its size from the last build, or starts at 1.6 bytes per expected pair; where that
+  // is short it grows to the bytes so far plus, for the owned particles still to come, 5% more
+  // than the mean so far.
+  if (code_.size() < (size_t)(1.6 * nown * pairs_hint)) PetscCall(code_.Resize((size_t)(1.6 * nown * pairs_hint) + PackedIds::kPad));
+  size_t npairs = 0, nbytes = 0, ncand_max = 0;
   PetscInt ndone = 0;
   // Squared gap along one axis between two bins dc apart.
   auto gap2 = [](PetscInt dc, PetscReal w) {
@@ -186,6 +188,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     // appends the masked ones (the runs alone, a dozen particles each, are too short for that).
     ResizeTight(cand_m_, ncand);
     ResizeTight(cand_id_, ncand);
+    ResizeTight(row_, ncand);
     ResizeTight(cand_x_, 4 * (size_t)ncand);
     ncand_max = std::max(ncand_max, (size_t)ncand);
     PetscInt *M = cand_m_.data(), *CI = cand_id_.data();
@@ -198,34 +201,38 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     for (PetscInt qi = cell_start_[cc]; qi < cell_start_[cc + 1]; ++qi) {
       const PetscInt i = I[qi];
       if (i >= nown) continue;
-      if (nbr_.size() < npairs + (size_t)ncand) {
-        const double mean = ndone ? (double)npairs / ndone : (double)ncand;
-        ResizeTight(nbr_, npairs + (size_t)ncand + (size_t)(1.05 * mean * (nown - ndone)));
-      }
-      ++ndone;
-      PetscInt *out = nbr_.data() + npairs;
       const PetscReal xi = X[qi], yi = Y[qi], zi = Z[qi], thr_i = H2[qi];
 #pragma omp simd
       for (PetscInt m = 0; m < ncand; ++m) {
         const PetscReal ex = xi - CX[m], ey = yi - CY[m], ez = zi - CZ[m];
         M[m] = ex * ex + ey * ey + ez * ez < std::max(thr_i, CH2[m]);
       }
-      const PetscInt n = AppendMasked(CI, M, ncand, i, out);
-      begin_[i] = (PetscInt)npairs;
-      end_[i] = (PetscInt)(npairs + n);
+      const PetscInt n = AppendMasked(CI, M, ncand, i, row_.data());
+      if (code_.size() < nbytes + PackedIds::Bytes(n)) {
+        const double mean = ndone ? (double)nbytes / ndone : 4.0 * n;
+        PetscCall(code_.Resize(nbytes + PackedIds::Bytes(n) + (size_t)(1.05 * mean * (nown - ndone))));
+      }
+      ++ndone;
+      PetscCheck(nbytes < (size_t)UINT32_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP, "The neighbour list of this rank exceeds 4 GiB: use more ranks");
+      begin_[i] = (std::uint32_t)nbytes;
+      count_[i] = n;
+      nbytes = PackedIds::Pack(row_.data(), n, i, code_.data() + nbytes) - code_.data();
       npairs += n;
     }
   }
   npairs_ = (PetscInt)npairs;
-  // The next build reuses the memory; a list that came out at two thirds of it or less (a halo that
-  // narrowed, an estimate far off) gives the surplus back.
-  if (nbr_.size() > (npairs + ncand_max) * 3 / 2 + 1024) {
-    std::vector<PetscInt> tight;
-    tight.reserve(npairs + npairs / 10 + ncand_max);
-    tight.assign(nbr_.begin(), nbr_.begin() + npairs);
-    tight.resize(tight.capacity());
-    nbr_.swap(tight);
-  }
+  nbytes_ = nbytes;
+  // The next build reuses the memory; a list that came out more than 10% short of it (the first
+  // estimate, a halo that narrowed) gives the surplus back, keeping 5%.
+  if (code_.size() > nbytes + nbytes / 10 + PackedIds::Bytes(ncand_max) + 4096) PetscCall(code_.Resize(nbytes + nbytes / 20 + PackedIds::Bytes(ncand_max)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode NeighbourList::ByteBuffer::Resize(std::size_t m) {
+  PetscFunctionBegin;
+  void *q = std::realloc(p, m);
+  PetscCheck(q || m == 0, PETSC_COMM_SELF, PETSC_ERR_MEM, "Out of memory for the neighbour list (%zu bytes)", m);
+  p = (unsigned char *)q, n = m;
   PetscFunctionReturn(0);
 }
 
@@ -246,14 +253,14 @@ bool NeighbourList::Track(PetscInt nloc, const PetscReal *x, PetscInt stride, Pe
   return true;
 }
 
-void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, const char *mark, PetscReal radius,
-                     char *keep) {
+void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, PetscInt hstride, const char *mark,
+                     PetscReal radius, char *keep) {
   if (nloc == 0) return;
   PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hsum = 0;
   for (int d = 0; d < dim; ++d) lo[d] = PETSC_MAX_REAL, hi[d] = -PETSC_MAX_REAL;
   for (PetscInt p = 0; p < nloc; ++p) {
     for (int d = 0; d < dim; ++d) lo[d] = std::min(lo[d], x[p * stride + d]), hi[d] = std::max(hi[d], x[p * stride + d]);
-    hsum += h[p];
+    hsum += h[p * hstride];
   }
   PetscReal w = nloc && hsum > 0 ? radius * hsum / nloc : 1;
   PetscInt nc[3] = {1, 1, 1};
@@ -270,8 +277,8 @@ void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride
     PetscInt c = 0;
     for (int d = dim - 1; d >= 0; --d) c = c * nc[d] + std::min<PetscInt>(nc[d] - 1, (PetscInt)((x[p * stride + d] - lo[d]) / w));
     cell_[p] = c;
-    hall_[c] = std::max(hall_[c], h[p]);
-    if (mark[p]) hmark_[c] = std::max(hmark_[c], h[p]);
+    hall_[c] = std::max(hall_[c], h[p * hstride]);
+    if (mark[p]) hmark_[c] = std::max(hmark_[c], h[p * hstride]);
   }
   // sat_: the count of marked cells in [0, i) x [0, j) x [0, k), (nc + 1)^3 entries
   const PetscInt s0 = nc[0] + 1, s1 = nc[1] + 1;

@@ -159,12 +159,13 @@ PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) 
 PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local) const {
   PetscFunctionBegin;
   const PetscInt nloc = nown_ + nghost_;
-  ResizeTight(cols_, (size_t)nloc * nc);
+  // (a buffer of this call only: it takes no memory between the broadcasts)
+  std::vector<PetscReal> cols((size_t)nloc * nc);
   for (PetscInt p = 0; p < nown_; ++p)
-    for (PetscInt c = 0; c < nc; ++c) cols_[p * nc + c] = local[p * k + c0 + c];
-  PetscCall(Bcast(nc, cols_.data(), -1));
+    for (PetscInt c = 0; c < nc; ++c) cols[p * nc + c] = local[p * k + c0 + c];
+  PetscCall(Bcast(nc, cols.data(), -1));
   for (PetscInt p = nown_; p < nloc; ++p)
-    for (PetscInt c = 0; c < nc; ++c) local[p * k + c0 + c] = cols_[p * nc + c];
+    for (PetscInt c = 0; c < nc; ++c) local[p * k + c0 + c] = cols[p * nc + c];
   PetscFunctionReturn(0);
 }
 

@@ -44,7 +44,6 @@ class Halo {
   std::vector<std::array<PetscReal, 3>> shift_;
   mutable std::map<PetscInt, MPI_Datatype> units_;
   mutable std::vector<PetscInt> leaf_;  // ReduceMax's copy of the leaves
-  mutable std::vector<PetscReal> cols_;  // BcastColumns' packed rows
 };
 
 }  // namespace spmhd

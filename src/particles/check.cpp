@@ -50,7 +50,7 @@ void FindBadParticle(const StateLayout &lay, PetscInt n, const PetscReal *state,
         b.value = s[k];
         b.gid = gid[p];
       }
-    const PetscReal h = aux[p * kNaux + aH];
+    const PetscReal h = aux[p * lay.naux + aH];
     auto positive = [&](const char *what, PetscReal v) {
       if (b.Found() || (std::isfinite(v) && v > 0)) return;
       Name(&b, what, -1);

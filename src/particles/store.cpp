@@ -42,13 +42,15 @@ PetscErrorCode ParticleStore::Destroy() {
 }
 
 PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std::array<PetscReal, 3> &grid_lo,
-                                     const std::array<PetscReal, 3> &grid_hi, PetscReal cell_min, PetscInt nv, const char *prefix) {
+                                     const std::array<PetscReal, 3> &grid_hi, PetscReal cell_min, PetscInt nv, PetscInt na,
+                                     const char *prefix) {
   PetscFunctionBegin;
   comm_ = comm;
   dom_ = dom;
   glo_ = grid_lo;
   ghi_ = grid_hi;
   nvar = nv;
+  naux = na;
   PetscCallMPI(MPI_Comm_rank(comm, &rank_));
   PetscCallMPI(MPI_Comm_size(comm, &size_));
   PetscCheck(cell_min > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "cell size must be positive (got %g)", (double)cell_min);
@@ -135,7 +137,7 @@ PetscErrorCode ParticleStore::Create(MPI_Comm comm, const Domain &dom, const std
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kGid, 1, PETSC_INT64));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kMass, 1, PETSC_REAL));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kFlag, 1, PETSC_INT));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kAux, kNaux, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kAux, naux, PETSC_REAL));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm, kRate, nvar, PETSC_REAL));
   PetscCall(DMSwarmFinalizeFieldRegister(swarm));
   PetscCall(DMSwarmSetLocalSizes(swarm, 0, 1024));
@@ -167,7 +169,7 @@ PetscErrorCode ParticleStore::Add(PetscInt n, const PetscReal *state, const Pets
   std::copy(gid, gid + n, g.data() + n0);
   std::copy(m, m + n, ms.data() + n0);
   std::copy(flag, flag + n, f.data() + n0);
-  std::copy(aux, aux + n * kNaux, ax.data() + n0 * kNaux);
+  std::copy(aux, aux + n * naux, ax.data() + n0 * naux);
   std::fill(rt.data() + n0 * nvar, rt.data() + (n0 + n) * nvar, 0.0);
   PetscCall(rt.Restore());
   PetscCall(ax.Restore());

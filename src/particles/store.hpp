@@ -66,7 +66,8 @@ class ParticleStore {
   // grid_lo/hi: the box the DMDA covers (domain plus boundary layers on non-periodic axes);
   // prefix: options prefix of the DMDA and the DMSwarm (nullptr: none).
   PetscErrorCode Create(MPI_Comm comm, const Domain &dom, const std::array<PetscReal, 3> &grid_lo,
-                        const std::array<PetscReal, 3> &grid_hi, PetscReal cell_min, PetscInt nvar, const char *prefix);
+                        const std::array<PetscReal, 3> &grid_hi, PetscReal cell_min, PetscInt nvar, PetscInt naux,
+                        const char *prefix);
   PetscErrorCode Destroy();
 
   // Appends n particles on this rank (any rank: Migrate sends them home).
@@ -91,7 +92,7 @@ class ParticleStore {
 
   DM swarm = nullptr;
   DM da = nullptr;
-  PetscInt nvar = 0;
+  PetscInt nvar = 0, naux = 0;  // reals per particle of the fields "state" and "aux"
 
  private:
   MPI_Comm comm_ = MPI_COMM_NULL;

@@ -153,7 +153,8 @@ PetscErrorCode ResistIntegration::Substep(PetscReal dt) {
   Mat A;
   PetscCall(solver_.GetMatrix(nrow, &A));
   PetscCall(Assemble(U, 1.0, theta * dt, A));  // density pass at U: lp holds B^n
-  const std::vector<PetscReal> Bold(lp.B.begin(), lp.B.begin() + 3 * lp.nloc);
+  std::vector<PetscReal> Bold(3 * lp.nloc);
+  for (PetscInt p = 0; p < lp.nloc; ++p) std::copy_n(lp.Bv(p), 3, &Bold[3 * p]);
   for (PetscInt p = 0; p < lp.nown; ++p) {
     const PetscReal eta = lp.Q(p, qEta), h = lp.Q(p, qH);
     if (eta > 0) rhs_.NoteDiffusiveLimit(par_.mhd.resist.cfl * h * h / eta);

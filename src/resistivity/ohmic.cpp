@@ -16,22 +16,20 @@ inline void Couplings(int dim, const NeighbourList &nl, const LocalParticles &lp
   const PetscReal *xi = lp.X(i);
   const PetscReal hi = lp.Q(i, qH), hinvi = 1.0 / hi, faci = sigma * IntPow(hinvi, dim + 1);
   const PetscReal Oinvi = 1.0 / lp.Q(i, qOmega), etai = lp.Q(i, qEta);
-  const PetscInt *nb = nl.Data();
-  for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
-    const PetscInt j = nb[k];
+  nl.ForEach(i, [&](PetscInt j) {
     const PetscReal *xj = lp.X(j);
     PetscReal r2 = 0;
     for (int d = 0; d < dim; ++d) r2 += (xi[d] - xj[d]) * (xi[d] - xj[d]);
     const PetscReal hj = lp.Q(j, qH);
     const bool in_i = r2 < R2 * hi * hi, in_j = r2 < R2 * hj * hj;
-    if (!(in_i || in_j) || r2 == 0) continue;
+    if (!(in_i || in_j) || r2 == 0) return;
     const PetscReal rr = std::sqrt(r2), hinvj = 1.0 / hj;
     const PetscReal Fwi = in_i ? faci * K::df(rr * hinvi) : 0.0;
     const PetscReal Fwj = in_j ? sigma * IntPow(hinvj, dim + 1) * K::df(rr * hinvj) : 0.0;
     const PetscReal Fbar = 0.5 * (Fwi * Oinvi + Fwj / lp.Q(j, qOmega));
     const PetscReal c = lp.Q(j, qM) * (etai + lp.Q(j, qEta)) * Fbar / (lp.Q(j, qRho) * rr);
     if (c != 0) pair(j, c);
-  }
+  });
 }
 
 // Scale s_i between the integrated field and B: rho_i for b_over_rho, else 1.

@@ -3,6 +3,7 @@
 #include <petsc/private/petscimpl.h>  // PetscObjectStateGet: the state counter PETSc keeps for caching
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -42,7 +43,7 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, Pets
   PetscCall(store_.LocalSize(&n));
   PetscReal hmax = hmax_at_least, vmax = 0;
   for (PetscInt p = 0; p < n; ++p) {
-    hmax = std::max(hmax, aux[p * kNaux + aH]);
+    hmax = std::max(hmax, aux[p * lay_.naux + aH]);
     const PetscReal *v = s + p * lay_.nvar + lay_.iv;
     vmax = std::max(vmax, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
   }
@@ -62,7 +63,7 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, Pets
   prep_id_ = -1;
   ResizeTight(x_halo_, 3 * n);
   for (PetscInt p = 0; p < n; ++p)
-    for (int d = 0; d < 3; ++d) x_halo_[3 * p + d] = s[p * lay_.nvar + d];
+    for (int d = 0; d < 3; ++d) x_halo_[3 * p + d] = (float)s[p * lay_.nvar + d];
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -87,17 +88,20 @@ PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
 // plus twice the largest displacement since it was built (plus the excursion it was built for).
 PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite) {
   PetscFunctionBegin;
-  PetscReal disp = 0;
+  PetscReal disp = 0, xabs = 0;
   for (PetscInt p = 0; p < lp_.nown; ++p) {
     PetscReal d2 = 0;
     for (int d = 0; d < 3; ++d) {
-      const PetscReal e = lp_.S[p * lay_.nvar + d] - x_halo_[3 * p + d];
+      const PetscReal e = lp_.S[p * lay_.nvar + d] - (PetscReal)x_halo_[3 * p + d];
       d2 += e * e;
+      xabs = std::max(xabs, std::fabs(lp_.S[p * lay_.nvar + d]));
     }
     disp = std::max(disp, d2);
   }
+  // x_halo_ holds the positions to a relative 2^-24: the displacement is known to sqrt(3) |x| 2^-24
+  disp = std::sqrt(disp) + 2 * xabs * FLT_EPSILON;
   // The third entry: some owned state holds a non-finite value (*nonfinite on entry, this rank).
-  PetscReal loc[3] = {std::sqrt(disp), hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
+  PetscReal loc[3] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
   if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
   const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
@@ -109,11 +113,9 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool 
 // while the particles stay in its reach.
 PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
   PetscFunctionBegin;
-  ResizeTight(hbuf_, L.nloc);
-  for (PetscInt p = 0; p < L.nloc; ++p) hbuf_[p] = L.Q(p, qH);
   const PetscReal dacell[3] = {store_.OrderCellSize(0), store_.OrderCellSize(1), store_.OrderCellSize(2)};
   const PetscReal pairs = kernels::LatticeNeighbours(par_.kernel, par_.hfact, par_.skin, (int)par_.dim);
-  PetscCall(nl_.Build((int)par_.dim, L.nown, L.nloc, L.S.data(), L.nvar, hbuf_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
+  PetscCall(nl_.Build((int)par_.dim, L.nown, L.nloc, L.S.data(), L.nvar, L.q.data() + qH, kNq, kernels::Radius(par_.kernel) * (1 + par_.skin),
                       grid_lo_.data(), dacell, pairs));
   nl_valid_ = &L == &lp_ ? PETSC_TRUE : PETSC_FALSE;
   ++nlist_builds_;
@@ -129,10 +131,8 @@ void Rhs::GatherActive(const std::vector<char> &active) {
   const PetscInt nown = lp_.nown, nloc = lp_.nloc, nvar = lp_.nvar;
   AssignTight(act_mark_, nloc, (char)0);
   for (PetscInt p = 0; p < nown; ++p) act_mark_[p] = active[p];
-  ResizeTight(hbuf_, nloc);
-  for (PetscInt p = 0; p < nloc; ++p) hbuf_[p] = lp_.Q(p, qH);
   ResizeTight(act_keep_, nloc);
-  reach_.Mark((int)par_.dim, nloc, lp_.S.data(), nvar, hbuf_.data(), act_mark_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
+  reach_.Mark((int)par_.dim, nloc, lp_.S.data(), nvar, lp_.q.data() + qH, kNq, act_mark_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
               act_keep_.data());
   perm_.clear();
   for (PetscInt p = 0; p < nown; ++p)
@@ -167,7 +167,8 @@ void Rhs::CopyActive(bool to_lp, bool fields) {
   };
   copy(lp_.q, lc_.q, std::integral_constant<PetscInt, kNq>());
   if (!fields) return;
-  copy(lp_.B, lc_.B, std::integral_constant<PetscInt, 3>());
+  lc_.iBS = lp_.iBS;
+  if (lp_.iBS < 0) copy(lp_.B, lc_.B, std::integral_constant<PetscInt, 3>());
   copy(lp_.psi, lc_.psi, std::integral_constant<PetscInt, 1>());
   lc_.ch = lp_.ch;
   lc_.sigma_clean = lp_.sigma_clean;
@@ -248,7 +249,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
     PetscReal hmax = 0;
     for (PetscInt p = 0; p < nown; ++p) {
-      const PetscReal *a = &aux[p * kNaux];
+      const PetscReal *a = &aux[p * lay_.naux];
       lp_.Q(p, qM) = mass[p];
       // h guess of an evaluation: the last h carried to time t by d ln h/dt = div v/dim (Price 2012,
       // eq. 30 with drho/dt = -rho div v), to second order with the change of d ln h/dt since the
@@ -335,8 +336,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(HaloValid(hmax, &valid, nullptr));
     if (valid) break;
     for (PetscInt p = 0; p < nown; ++p) {
-      aux[p * kNaux + aH] = lp_.Q(p, qH);
-      if (!for_output && is_active(p)) aux[p * kNaux + aTh] = t_rhs_;  // h is at t now
+      aux[p * lay_.naux + aH] = lp_.Q(p, qH);
+      if (!for_output && is_active(p)) aux[p * lay_.naux + aTh] = t_rhs_;  // h is at t now
     }
     PetscCall(BuildHaloFrom(u, aux));
   }
@@ -345,7 +346,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   for (PetscInt p = 0; p < nown; ++p) {
     const PetscReal uu = lay_.iu >= 0 ? lp_.S[p * nvar + lay_.iu] : 0;
     EosPressure(par_, lp_.Q(p, qRho), uu, &lp_.Q(p, qP), &lp_.Q(p, qCs));
-    lp_.Q(p, qAlpha) = ViscosityAlpha(par_, lay_, &lp_.S[p * nvar], &aux[p * kNaux]);
+    lp_.Q(p, qAlpha) = ViscosityAlpha(par_, lay_, &lp_.S[p * nvar], &aux[p * lay_.naux]);
   }
   if (rs_.on) PetscCall(OhmicFillEta(par_, eta_fn_, eta_ctx_, lp_));
   if (par_.mhd.on) PetscCall(MagneticFieldLocal());
@@ -372,11 +373,13 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (compact) CopyActive(false, true);  // the fields and the ghosts' results into the active set
     for (PetscInt c = 0; c < nact; ++c) {
       const PetscInt p = slot(c);
-      PetscReal *a = &aux[p * kNaux];
+      PetscReal *a = &aux[p * lay_.naux];
       a[aH] = lp_.Q(p, qH);
-      a[aRho] = lp_.Q(p, qRho);
-      a[aOmega] = lp_.Q(p, qOmega);
-      a[aAlphaB] = lp_.Q(p, qAlphaB);
+      if (lay_.naux > aAlphaB) {  // what an inactive particle shows its neighbours (individual steps)
+        a[aRho] = lp_.Q(p, qRho);
+        a[aOmega] = lp_.Q(p, qOmega);
+        a[aAlphaB] = lp_.Q(p, qAlphaB);
+      }
       a[aDlnhDtPrev] = a[aDlnhDt];
       a[aThPrev] = a[aTh];
       a[aDlnhDt] = lp_.Q(p, qDivv) / par_.dim;
@@ -434,7 +437,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       for (PetscInt c = 0; c < nact; ++c) std::copy_n(&rates_c_[c * nvar], nvar, rates + perm_[c] * nvar);
     // kinematic mode applies no accelerations: no force criterion
     const bool kin = par_.kin.flow != KinematicFlow::None;
-    for (PetscInt c = 0; c < nact; ++c) aux[slot(c) * kNaux + aDtLim] = dt_each_[c];
+    if (lay_.naux > aDtLim)
+      for (PetscInt c = 0; c < nact; ++c) aux[slot(c) * lay_.naux + aDtLim] = dt_each_[c];
     PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
     PetscCall(PetscLogStagePop());
     const PetscReal dt_force = kin ? PETSC_MAX_REAL : fres.dt_force;
@@ -595,21 +599,20 @@ PetscErrorCode Rhs::NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, P
     bin_xh_[4 * c + 3] = L.Q(c, qH);
     bin_kc_[c] = (PetscInt)(k[full(c)] - gap);
   }
-  const PetscInt *nb = nl_.Data(), *kc = bin_kc_.data();
+  const PetscInt *kc = bin_kc_.data();
   const PetscReal *xh = bin_xh_.data();
   PetscInt *nc = bin_needc_.data();
   const PetscReal R2 = kernels::Radius(par_.kernel) * kernels::Radius(par_.kernel);
   for (PetscInt c = 0; c < L.nown; ++c) {
     const PetscReal *xi = xh + 4 * c;
     PetscInt need_i = nc[c];
-    for (PetscInt m = nl_.Begin(c); m < nl_.End(c); ++m) {
-      const PetscInt j = nb[m];
+    nl_.ForEach(c, [&](PetscInt j) {
       const PetscReal *xj = xh + 4 * j, hij = std::max(xi[3], xj[3]);
       const PetscReal ex = xi[0] - xj[0], ey = xi[1] - xj[1], ez = xi[2] - xj[2];
-      if (ex * ex + ey * ey + ez * ez >= R2 * hij * hij) continue;
+      if (ex * ex + ey * ey + ez * ez >= R2 * hij * hij) return;
       need_i = std::max(need_i, kc[j]);
       nc[j] = std::max(nc[j], kc[c]);
-    }
+    });
     nc[c] = std::max(nc[c], need_i);
   }
   for (PetscInt c = 0; c < L.nloc; ++c) need[full(c)] = std::max(need[full(c)], nc[c]);

@@ -129,8 +129,7 @@ class Rhs {
   std::vector<PetscInt> bin_need_; // and their bounds
   std::vector<PetscReal> bin_xh_;      // x, y, z, h of the last pass's particles (rows of 4)
   std::vector<PetscInt> bin_kc_, bin_needc_;  // their k - gap and bounds, in its order
-  std::vector<PetscReal> x_halo_;        // owned positions when the halo was built
-  std::vector<PetscReal> hbuf_;          // contiguous h for the neighbour search and the active set's mask
+  std::vector<float> x_halo_;            // owned positions when the halo was built (single precision: a drift test only)
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
   std::vector<PetscReal> divB_last_;
   PetscBool divB_valid_ = PETSC_FALSE;

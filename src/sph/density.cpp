@@ -31,11 +31,9 @@ template <bool TP13>
 inline void Gather(const LocalParticles &lp, const NeighbourList &nl, PetscInt i, PetscReal r2cut, int dim, PetscInt iB, Gathered &g) {
   const PetscReal *xi = lp.X(i), *vi = xi + 3;
   const PetscReal *bi = TP13 ? xi + iB : nullptr;
-  const PetscInt *nb = nl.Data();
-  g.Reserve(nl.End(i) - nl.Begin(i));
+  g.Reserve(nl.Count(i));
   PetscInt n = 0;
-  for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
-    const PetscInt j = nb[k];
+  nl.ForEach(i, [&](PetscInt j) {
     const PetscReal *xj = lp.X(j), *vj = xj + 3;
     const PetscReal dx[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
     PetscReal r2 = 0;
@@ -49,7 +47,7 @@ inline void Gather(const LocalParticles &lp, const NeighbourList &nl, PetscInt i
       if (TP13) g.db[d][n] = bi[d] - xj[iB + d];
     }
     n += r2 < r2cut;
-  }
+  });
   g.n = n;
 }
 

@@ -43,26 +43,28 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   const bool resist = mp.ar != ArSwitch::None, ar_const = mp.ar == ArSwitch::Const;
   // Fixed kinematic particles: the Eulerian induction is the formulation's (mhd/potentials.cpp, RatesB).
   const bool lagrangian = par.kin.flow == KinematicFlow::None || !par.kin.fixed;
-  const PetscInt *nb = nl.Data();
   // Per-particle factors of the pair terms, once per pass instead of once per pair: 1/h,
-  // sigma/h^(dim+1), 1/(Omega rho), 1/(Omega rho^2) and 1/Omega.
-  enum PairFactor : int { fHinv = 0, fFac, fRhoO, fRhoO2, fOinv, kPf };
+  // sigma/h^(dim+1), 1/(Omega rho) and 1/(Omega rho^2) (1/Omega, for the resistivity's Fbar, is
+  // the third times rho).
+  enum PairFactor : int { fHinv = 0, fFac, fRhoO, fRhoO2, kPf };
   std::vector<PetscReal> pf((size_t)kPf * lp.nloc);
   for (PetscInt j = 0; j < lp.nloc; ++j) {
     const PetscReal hinv = 1.0 / lp.Q(j, qH), Oinv = 1.0 / lp.Q(j, qOmega), rhoinv = 1.0 / lp.Q(j, qRho);
     PetscReal *f = &pf[(size_t)kPf * j];
-    f[fHinv] = hinv, f[fFac] = sigma * IntPow(hinv, dim + 1), f[fRhoO] = Oinv * rhoinv, f[fRhoO2] = Oinv * rhoinv * rhoinv, f[fOinv] = Oinv;
+    f[fHinv] = hinv, f[fFac] = sigma * IntPow(hinv, dim + 1), f[fRhoO] = Oinv * rhoinv, f[fRhoO2] = Oinv * rhoinv * rhoinv;
   }
   // Pair sums of an owned particle: acceleration, du/dt, the largest signal speed; MHD: induction,
   // div B (difference form), grad psi, the subtraction sum and the artificial resistivity. The
   // sums from the pairs visited from i (Share) go, with those from earlier particles, into the
-  // rate slots of i for the acceleration (iv), du/dt (iu) and the induction (iB), and into Acc for
-  // the others: Acc is all the pass allocates per particle.
+  // rate slots of i for the acceleration (iv), du/dt (iu) and the induction (iB), and for the
+  // B formulation into the position slots (ix, free until the end) for the rest of dB/dt,
+  // T = grad psi - rho (artificial resistivity sum)/2, and into Acc for the others: Acc is all the
+  // pass allocates per particle.
   struct Share {
     PetscReal a[3], du, vsig, dB[3], dBres[3], gpsi[3], divB, sdiv;
   };
   struct Acc {
-    PetscReal vsig, dBres[3], gpsi[3], divB, sdiv;
+    PetscReal vsig, divB, sdiv;
   };
   std::vector<Acc> acc(nown);
   for (PetscInt i = 0; i < nown; ++i) {
@@ -72,12 +74,12 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     for (int d = 0; d < 3; ++d) Fi[lay.iv + d] = 0;
     if (adiabatic) Fi[iu] = 0;
     if (INDUCTION)
-      for (int d = 0; d < 3; ++d) Fi[lay.iB + d] = 0;
+      for (int d = 0; d < 3; ++d) Fi[lay.iB + d] = 0, Fi[lay.ix + d] = 0;
   }
   // The pairs visited from i, gathered (j, x_ij, r^2) so that the pair terms below run as one
   // vectorised loop over them, and j's shares of each pair, scattered to j after that loop.
   PetscInt cap = 0;
-  for (PetscInt i = 0; i < nown; ++i) cap = std::max(cap, nl.End(i) - nl.Begin(i));
+  for (PetscInt i = 0; i < nown; ++i) cap = std::max(cap, nl.Count(i));
   enum Out : int { oA = 0, oDu = 3, oVsig, oDB, oDBres = 8, oGpsi = 11, oDivB = 14, oSdiv, kOut };
   std::vector<PetscInt> pj(cap);
   std::vector<PetscReal> pbuf((7 + kOut) * (size_t)cap);
@@ -91,7 +93,8 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   // induction, symmetric grad psi, constant and averaged alpha_B.
   const PetscReal w_cond = heat_u ? alpha_u : 0.0, w_lag = lagrangian ? 1.0 : 0.0, w_sym = constrained ? 1.0 : 0.0;
   const PetscReal aB_const = resist && ar_const ? mp.ar_alpha : 0.0, aB_avg = alphaB_j ? 1.0 : 0.0;
-  const PetscReal *S = lp.S.data(), *Q = lp.q.data(), *Bl = MHD ? lp.B.data() : nullptr;
+  const PetscReal *S = lp.S.data(), *Q = lp.q.data(), *Bl = MHD ? lp.BBase() : nullptr;
+  const PetscInt Bst = lp.BStride();
   const PetscReal *pfa = pf.data();
   for (PetscInt i = 0; i < nown; ++i) {
     const bool to_i = lp.Q(i, qFlag) == 0;  // boundary particles get no rates but act on others
@@ -99,15 +102,14 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     const PetscReal hi = lp.Q(i, qH), rhoi = lp.Q(i, qRho), Pi = lp.Q(i, qP), vfi = lp.Q(i, qVsig), mi = lp.Q(i, qM);
     const PetscReal alphai = lp.Q(i, qAlpha), alphaBi = lp.Q(i, qAlphaB), ui = adiabatic ? xi[iu] : 0;
     const PetscReal *pfi = pfa + kPf * i;
-    const PetscReal hinvi = pfi[fHinv], faci = pfi[fFac], rhoOi = pfi[fRhoO], rhoO2i = pfi[fRhoO2], Oinvi = pfi[fOinv];
+    const PetscReal hinvi = pfi[fHinv], faci = pfi[fFac], rhoOi = pfi[fRhoO], rhoO2i = pfi[fRhoO2], Oinvi = rhoOi * rhoi;
     const PetscReal r2i = R2 * hi * hi;
     // Gather: the pairs this visit adds (j > i or a ghost, within R max(h_i, h_j), one side
     // receiving), without a branch per pair.
     PetscInt n = 0;
-    for (PetscInt k = nl.Begin(i); k < nl.End(i); ++k) {
-      const PetscInt j = nb[k];
+    nl.ForEach(i, [&](PetscInt j) {
       const bool owned = j < nown;
-      if (owned && j < i) continue;  // visited from j
+      if (owned && j < i) return;  // visited from j
       const PetscReal *xj = S + (size_t)j * nvar;
       const PetscReal dx[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
       PetscReal r2 = 0;
@@ -121,7 +123,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       if (INDUCTION && cleaning) ppsi[n] = lp.psi[j];
       if (alphaB_j) paB[n] = Q[(size_t)j * kNq + qAlphaB];
       n += (to_i || to_j) && (r2 < r2i || r2 < R2 * hj * hj) && r2 > 0;
-    }
+    });
     // i's share of the pairs visited from i
     PetscReal sa0 = 0, sa1 = 0, sa2 = 0, sdu = 0, svsig = vfi, sdB0 = 0, sdB1 = 0, sdB2 = 0;
     PetscReal sres0 = 0, sres1 = 0, sres2 = 0, sg0 = 0, sg1 = 0, sg2 = 0, sdivB = 0, ssdiv = 0;
@@ -140,13 +142,13 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       // No run-time option is tested in here (the vectoriser cannot mix them with per-pair
       // masks): each optional term is weighted by its factor above, 0 when it is off.
       const PetscInt j = J[k];
-      const PetscInt js = j * nvar, jq = j * kNq, jb = 3 * j, jf = kPf * j;  // int offsets of j's rows, for the gathers
+      const PetscInt js = j * nvar, jq = j * kNq, jb = Bst * j, jf = kPf * j;  // int offsets of j's rows, for the gathers
       const PetscReal r2 = pr2[k], rr = std::sqrt(r2), rinv = 1.0 / rr;
       const PetscReal rhat[3] = {dx0[k] * rinv, dx1[k] * rinv, dx2[k] * rinv};
       const PetscReal hj = Q[jq + qH], mj = Q[jq + qM], rhoj = Q[jq + qRho], Pj = Q[jq + qP], vfj = Q[jq + qVsig];
       const PetscReal alphaj = Q[jq + qAlpha];
       const PetscReal hinvj = pfa[jf + fHinv], facj = pfa[jf + fFac], rhoOj = pfa[jf + fRhoO], rhoO2j = pfa[jf + fRhoO2];
-      const PetscReal Oinvj = pfa[jf + fOinv];
+      const PetscReal Oinvj = rhoOj * rhoj;
       // F = dW/dr (<= 0) at h_i and at h_j
       const PetscReal Fwi = r2 < r2i ? faci * K::df(rr * hinvi) : 0.0;
       const PetscReal Fwj = r2 < R2 * hj * hj ? facj * K::df(rr * hinvj) : 0.0;
@@ -243,10 +245,11 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
         if (lagrangian)
           for (int d = 0; d < 3; ++d) Fj[lay.iB + d] += out[oDB + d][k];
         sj.divB += odivB[k];
+        const PetscReal hrhoj = 0.5 * Q[(size_t)j * kNq + qRho];
         if (cleaning)
-          for (int d = 0; d < 3; ++d) sj.gpsi[d] += out[oGpsi + d][k];
+          for (int d = 0; d < 3; ++d) Fj[lay.ix + d] += out[oGpsi + d][k];
         if (resist)
-          for (int d = 0; d < 3; ++d) sj.dBres[d] += out[oDBres + d][k];
+          for (int d = 0; d < 3; ++d) Fj[lay.ix + d] -= hrhoj * out[oDBres + d][k];
       }
     }
     const Share s{{sa0, sa1, sa2}, sdu, svsig, {sdB0, sdB1, sdB2}, {sres0, sres1, sres2}, {sg0, sg1, sg2}, sdivB, ssdiv};
@@ -254,9 +257,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     PetscReal *Fi = rates + i * nvar;
     for (int d = 0; d < 3; ++d) {
       Fi[lay.iv + d] += s.a[d];
-      if (INDUCTION) Fi[lay.iB + d] += s.dB[d];
-      ai.dBres[d] += s.dBres[d];
-      ai.gpsi[d] += s.gpsi[d];
+      if (INDUCTION) Fi[lay.iB + d] += s.dB[d], Fi[lay.ix + d] += s.gpsi[d] - 0.5 * rhoi * s.dBres[d];
     }
     if (adiabatic) Fi[iu] += s.du;
     ai.divB += s.divB;
@@ -267,10 +268,11 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   for (PetscInt i = 0; i < nown; ++i) {
     PetscReal *Fi = rates + i * nvar;
     // The pair sums held in the rate slots, before the slots get the rates.
-    PetscReal sa[3], sdB[3];
+    PetscReal sa[3], sdB[3], T[3];
     for (int d = 0; d < 3; ++d) {
       sa[d] = Fi[lay.iv + d];
       sdB[d] = INDUCTION ? Fi[lay.iB + d] : 0;
+      T[d] = INDUCTION ? Fi[lay.ix + d] : 0;
     }
     const PetscReal sdu = adiabatic ? Fi[iu] : 0;
     for (PetscInt k = 0; k < nvar; ++k) Fi[k] = 0;
@@ -302,7 +304,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       const PetscReal psii = cleaning ? lp.psi[i] : 0;
       const PetscReal norm = -pfa[kPf * i + fRhoO];  // -1/(Omega_i rho_i)
       PetscReal dBdt[3];
-      for (int d = 0; d < 3; ++d) dBdt[d] = norm * sdB[d] - s.gpsi[d] + 0.5 * rhoi * s.dBres[d];
+      for (int d = 0; d < 3; ++d) dBdt[d] = norm * sdB[d] - T[d];
       const PetscReal divB = norm * s.divB;
       if (divBout) divBout[i] = divB;
       if (mp.induction == Induction::B) {

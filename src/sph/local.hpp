@@ -21,12 +21,15 @@ struct LocalParticles {
   std::vector<PetscReal> S;     // nloc * nvar packed state (ghost positions already shifted)
   std::vector<PetscReal> q;     // nloc * kNq density-pass quantities (see enum Q)
   std::vector<PetscReal> curlv; // nown |curl v| (for the Cullen-Dehnen limiter)
-  std::vector<PetscReal> B;     // nloc * 3 magnetic field (MHD)
+  std::vector<PetscReal> B;     // nloc * 3 magnetic field where it is not a state slot (potentials, B/rho)
+  PetscInt iBS = -1;            // >= 0: B_i is the state slot S[i * nvar + iBS] (direct B), and B stays empty
   std::vector<PetscReal> psi;   // nloc cleaning field psi in physical units (MHD with cleaning)
   std::vector<PetscReal> prate; // nown * 4 ideal rates of the potential slots (A' and div A, or alpha', beta')
   PetscReal ch = 0;             // cleaning wave speed of this evaluation
   PetscReal sigma_clean = 0;    // psi decay constant: tau = h/(sigma_clean c_h)
-  const PetscReal *Bv(PetscInt i) const { return &B[3 * i]; }
+  const PetscReal *BBase() const { return iBS >= 0 ? S.data() + iBS : B.data(); }
+  PetscInt BStride() const { return iBS >= 0 ? nvar : 3; }
+  const PetscReal *Bv(PetscInt i) const { return BBase() + i * BStride(); }
   const PetscReal *X(PetscInt i) const { return &S[i * nvar]; }
   PetscReal Q(PetscInt i, int k) const { return q[i * kNq + k]; }
   PetscReal &Q(PetscInt i, int k) { return q[i * kNq + k]; }

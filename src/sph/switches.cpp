@@ -33,10 +33,10 @@ void ViscosityRates(const Params &par, const StateLayout &lay, const LocalPartic
 }
 
 void ViscosityPostStep(const Params &par, PetscInt n, PetscReal dt, const PetscReal *divv, const PetscReal *curlv,
-                       const PetscReal *cs, const PetscReal *h, PetscReal *aux) {
+                       const PetscReal *cs, const PetscReal *h, PetscInt naux, PetscReal *aux) {
   if (par.av_switch != AvSwitch::CD10 || dt <= 0) return;
   for (PetscInt i = 0; i < n; ++i) {
-    PetscReal *a = aux + i * kNaux;
+    PetscReal *a = aux + i * naux;
     const PetscReal ddivv = (divv[i] - a[aDivvPrev]) / dt;
     const PetscReal d2 = divv[i] * divv[i], c2 = curlv[i] * curlv[i];
     const PetscReal xi = d2 / (d2 + c2 + 1e-30);

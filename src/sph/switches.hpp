@@ -18,7 +18,7 @@ PetscReal ViscosityAlpha(const Params &par, const StateLayout &lay, const PetscR
 void ViscosityRates(const Params &par, const StateLayout &lay, const LocalParticles &lp, PetscReal *rates);
 // CD10 per-step update of aux alpha from the last RHS's div v, c, h, |curl v|.
 void ViscosityPostStep(const Params &par, PetscInt n, PetscReal dt, const PetscReal *divv, const PetscReal *curlv,
-                       const PetscReal *cs, const PetscReal *h, PetscReal *aux);
+                       const PetscReal *cs, const PetscReal *h, PetscInt naux, PetscReal *aux);
 // Initial alpha for new particles (aux slot and, for mm97, the state slot).
 PetscReal ViscosityInitialAlpha(const Params &par);
 

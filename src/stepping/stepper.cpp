@@ -315,7 +315,7 @@ PetscErrorCode Stepper::PostStep(PetscReal dt) {
     SwarmField<PetscReal> aux;
     PetscCall(aux.Get(store_.swarm, fields::kAux));
     ViscosityPostStep(par_, (PetscInt)rhs_.DivvLast().size(), dt, rhs_.DivvLast().data(), rhs_.Local().curlv.data(), rhs_.CsLast().data(),
-                      rhs_.HLast().data(), aux.data());
+                      rhs_.HLast().data(), lay_.naux, aux.data());
     PetscCall(aux.Restore());
   }
   PetscFunctionReturn(0);

@@ -4,13 +4,17 @@
 //    r_ij < radius max(h_i, h_j) (the mismatches counted: none allowed);
 //  - ReachMask::Mark keeps every particle that can pair with a marked one (missed ones counted:
 //    none allowed), and for a compact marked cluster keeps well under all of them (it prunes);
-//  - both take no particles (a rank without active ones) and particles that all coincide.
+//  - both take no particles (a rank without active ones) and particles that all coincide;
+//  - the packing of the lists (PackedIds) gives back index differences of each length, 1 to 4
+//    bytes, up to 2^30 either way, for every count (whole and partial control bytes), and takes the
+//    bytes that its lengths say.
 #include "neighbours/neighbour_list.hpp"
 
 #include <petscsys.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 #include <set>
@@ -61,11 +65,13 @@ bool Pairs(const Cloud &c, PetscInt i, PetscInt j, PetscReal radius) {
 void TestList(const Cloud &c, PetscReal radius, const std::string &tag) {
   spmhd::NeighbourList nl;
   const PetscReal origin[3] = {0, 0, 0}, cell[3] = {0.125, 0.125, 0.125};
-  PetscErrorCode ierr = nl.Build(c.dim, c.nown, c.nloc, c.x.data(), 3, c.h.data(), radius, origin, cell, 50.0);
+  PetscErrorCode ierr = nl.Build(c.dim, c.nown, c.nloc, c.x.data(), 3, c.h.data(), 1, radius, origin, cell, 50.0);
   Check(ierr == 0, tag + ": Build returns 0");
   long missing = 0, extra = 0, pairs = 0;
   for (PetscInt i = 0; i < c.nown; ++i) {
-    std::set<PetscInt> listed(nl.Data() + nl.Begin(i), nl.Data() + nl.End(i));
+    std::set<PetscInt> listed;
+    nl.ForEach(i, [&](PetscInt j) { listed.insert(j); });
+    if ((PetscInt)listed.size() != nl.Count(i)) ++extra;  // a neighbour listed twice
     for (PetscInt j = 0; j < c.nloc; ++j) {
       const bool want = Pairs(c, i, j, radius);
       pairs += want;
@@ -81,7 +87,7 @@ void TestList(const Cloud &c, PetscReal radius, const std::string &tag) {
 void TestMask(const Cloud &c, const std::vector<char> &mark, PetscReal radius, double max_kept, const std::string &tag) {
   spmhd::ReachMask rm;
   std::vector<char> keep(c.nloc, 0);
-  rm.Mark(c.dim, c.nloc, c.x.data(), 3, c.h.data(), mark.data(), radius, keep.data());
+  rm.Mark(c.dim, c.nloc, c.x.data(), 3, c.h.data(), 1, mark.data(), radius, keep.data());
   long missed = 0, kept = 0;
   std::vector<PetscInt> marked;
   for (PetscInt p = 0; p < c.nloc; ++p)
@@ -129,9 +135,9 @@ int main(int argc, char **argv) {
   {  // no particles at all
     spmhd::NeighbourList nl;
     const PetscReal origin[3] = {0, 0, 0}, cell[3] = {0.125, 0.125, 0.125};
-    Check(nl.Build(3, 0, 0, nullptr, 3, nullptr, radius, origin, cell, 50.0) == 0 && nl.NumPairs() == 0, "empty: Build gives no pairs");
+    Check(nl.Build(3, 0, 0, nullptr, 3, nullptr, 1, radius, origin, cell, 50.0) == 0 && nl.NumPairs() == 0, "empty: Build gives no pairs");
     spmhd::ReachMask rm;
-    rm.Mark(3, 0, nullptr, 3, nullptr, nullptr, radius, nullptr);
+    rm.Mark(3, 0, nullptr, 3, nullptr, 1, nullptr, radius, nullptr);
     Check(true, "empty: ReachMask::Mark returns");
   }
   {  // 40 particles at one point, one marked: each lists the 39 others, all are kept
@@ -140,6 +146,34 @@ int main(int argc, char **argv) {
     std::vector<char> mark(40, 0);
     mark[7] = 1;
     TestMask(c, mark, radius, 1.0, "coincident");
+  }
+  {  // the packing round trip: differences at both ends of every length, both ways, any count
+    std::vector<PetscInt> ids;
+    const PetscInt prev = PetscInt(1) << 30;
+    PetscInt at = prev, zbytes = 0;
+    auto add = [&](PetscInt d) {
+      at += d;
+      ids.push_back(at);
+      const std::uint64_t z = d >= 0 ? 2 * (std::uint64_t)d : 2 * (std::uint64_t)(-d) - 1;
+      zbytes += 1 + (z >= (1u << 8)) + (z >= (1u << 16)) + (z >= (1u << 24));
+    };
+    for (PetscInt step : {0, 1, 127, 128, 32767, 32768, 8388607, 8388608, (PetscInt(1) << 30) - 1}) {
+      add(step), add(-step);          // out and back
+      if (step) add(-step), add(step);
+    }
+    bool same = true;
+    for (PetscInt n = 0; n <= (PetscInt)ids.size(); ++n) {  // every count: whole and partial control bytes
+      std::vector<unsigned char> buf(spmhd::PackedIds::Bytes(n));
+      const unsigned char *end = spmhd::PackedIds::Pack(ids.data(), n, prev, buf.data());
+      std::vector<PetscInt> back;
+      spmhd::PackedIds::Unpack(buf.data(), n, prev, [&](PetscInt id) { back.push_back(id); });
+      same = same && back == std::vector<PetscInt>(ids.begin(), ids.begin() + n) && end <= buf.data() + buf.size() - 3;
+    }
+    Check(same, "packing: the first n of " + std::to_string(ids.size()) + " indices come back unchanged, for every n");
+    std::vector<unsigned char> buf(spmhd::PackedIds::Bytes((PetscInt)ids.size()));
+    const PetscInt used = spmhd::PackedIds::Pack(ids.data(), (PetscInt)ids.size(), prev, buf.data()) - buf.data();
+    const PetscInt expect = ((PetscInt)ids.size() + 3) / 4 + zbytes;
+    Check(used == expect, "packing: " + std::to_string(used) + " bytes, as the lengths say (" + std::to_string(expect) + ")");
   }
   const int rc = unit_check::Report("neighbours");
   PetscFinalize();
