@@ -17,7 +17,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <vector>
-#if defined(__SSSE3__)
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#elif defined(__SSSE3__)
 #include <tmmintrin.h>
 #endif
 
@@ -36,7 +38,33 @@ struct PackedIds {
   static unsigned char *Pack(const PetscInt *ids, PetscInt n, PetscInt prev, unsigned char *p) {
     unsigned char *ctrl = p, *d = p + (n + 3) / 4;
     std::memset(ctrl, 0, (n + 3) / 4);
-    for (PetscInt k = 0; k < n; ++k) {
+    PetscInt k = 0;
+#if defined(__SSE4_1__)
+    if constexpr (sizeof(PetscInt) == 4) {
+      // 4 entries at a time: differences and zigzag in a register, the lengths from three unsigned
+      // compares, the control byte from them, and one byte shuffle (the table's inverse of Unpack's)
+      // that packs the used bytes to the front of a 16-byte store (Bytes(n) leaves the room).
+      __m128i before = _mm_set1_epi32((std::int32_t)prev);
+      const __m128i t1 = _mm_set1_epi32(1 << 8), t2 = _mm_set1_epi32(1 << 16), t3 = _mm_set1_epi32(1 << 24);
+      const __m128i lanes = _mm_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+      for (; k + 4 <= n; k += 4) {
+        const __m128i cur = _mm_loadu_si128((const __m128i *)(ids + k));
+        const __m128i diff = _mm_sub_epi32(cur, _mm_alignr_epi8(cur, before, 12));
+        const __m128i z = _mm_xor_si128(_mm_slli_epi32(diff, 1), _mm_srai_epi32(diff, 31));
+        __m128i len = _mm_cmpeq_epi32(_mm_min_epu32(z, t1), t1);  // -1 per threshold reached
+        len = _mm_add_epi32(len, _mm_cmpeq_epi32(_mm_min_epu32(z, t2), t2));
+        len = _mm_add_epi32(len, _mm_cmpeq_epi32(_mm_min_epu32(z, t3), t3));
+        const std::uint32_t L = (std::uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi8(_mm_sub_epi32(_mm_setzero_si128(), len), lanes));
+        const unsigned c = (L & 0x3) | ((L >> 6) & 0xC) | ((L >> 12) & 0x30) | ((L >> 18) & 0xC0);
+        ctrl[k / 4] = (unsigned char)c;
+        _mm_storeu_si128((__m128i *)d, _mm_shuffle_epi8(z, _mm_load_si128((const __m128i *)Tables().pack[c])));
+        d += Tables().bytes[c];
+        before = cur;
+      }
+      if (k > 0) prev = ids[k - 1];
+    }
+#endif
+    for (; k < n; ++k) {
       const std::uint32_t diff = (std::uint32_t)ids[k] - (std::uint32_t)prev;
       prev = ids[k];
       const std::uint32_t z = (diff << 1) ^ (0u - (diff >> 31));
@@ -87,17 +115,20 @@ struct PackedIds {
   }
 
  private:
-  // Per control byte: the bytes its 4 entries take, and the shuffle that spreads them to 4 lanes
-  // of 4 bytes (0x80: a zero byte).
+  // Per control byte: the bytes its 4 entries take, the shuffle that spreads them to 4 lanes of 4
+  // bytes (0x80: a zero byte), and its inverse that packs 4 lanes into them (Pack).
   struct Table {
     alignas(16) unsigned char shuffle[256][16];
+    alignas(16) unsigned char pack[256][16];
     unsigned char bytes[256];
-    constexpr Table() : shuffle{}, bytes{} {
+    constexpr Table() : shuffle{}, pack{}, bytes{} {
       for (int c = 0; c < 256; ++c) {
         int off = 0;
+        for (int b = 0; b < 16; ++b) pack[c][b] = 0x80;
         for (int e = 0; e < 4; ++e) {
           const int len = ((c >> (2 * e)) & 3) + 1;
           for (int b = 0; b < 4; ++b) shuffle[c][4 * e + b] = b < len ? (unsigned char)(off + b) : 0x80;
+          for (int b = 0; b < len; ++b) pack[c][off + b] = (unsigned char)(4 * e + b);
           off += len;
         }
         bytes[c] = (unsigned char)off;
