@@ -63,13 +63,13 @@ PetscInt64 CountSum(PetscInt64 a, PetscInt64 b) {
 
 double MemoryEstimate(const Params &par, PetscInt nvar, PetscInt64 N, PetscMPIInt nranks) {
   const double nneigh = kernels::LatticeNeighbours(par.kernel, par.hfact, par.skin, (int)par.dim);
-  // Per particle: 400 B + 110 B per state real (the swarm's state, rate and aux fields, the local
-  // and ghost copies, RK stage vectors) + 5 B per neighbour (the list and its bins); per rank 96 MiB
+  // Per particle: 490 B + 76 B per state real (the swarm's state, rate and aux fields, the local
+  // and ghost copies, RK stage vectors) + 1.5 B per neighbour (the packed list); per rank 96 MiB
   // (PETSc, MPI, HDF5) and the lattice a setup lists whole on every rank (3 reals per particle).
-  // Fitted to the peak RSS of one rank at N = 1e6 (bench/memory.sh, 2026-12-16; the estimate in
-  // brackets): 3D lattice M4, one RK4 step 1.56 KiB (1.64), Wendland C6 2.04 KiB (2.16), 2D
-  // Orszag-Tang RK4 1.71 KiB (1.80), 3D Orszag-Tang slab leapfrog 1.43 KiB (2.00).
-  return (double)N * (400.0 + 110.0 * (double)nvar + 5.0 * nneigh) + (double)nranks * (96.0 * 1048576.0 + 24.0 * (double)N);
+  // Fitted to the peak RSS of one rank at N = 1e6 (bench/memory.sh's run, 2026-12-23; the estimate
+  // in brackets): 3D lattice M4, one RK4 step 1.17 KiB (1.24), Wendland C6 1.31 KiB (1.38), 2D
+  // Orszag-Tang RK4 1.32 KiB (1.37), 3D Orszag-Tang slab leapfrog 0.95 KiB (1.50).
+  return (double)N * (490.0 + 76.0 * (double)nvar + 1.5 * nneigh) + (double)nranks * (96.0 * 1048576.0 + 24.0 * (double)N);
 }
 
 PetscErrorCode SetupGuard(SetupContext *sc, const char *options, PetscInt64 N) {

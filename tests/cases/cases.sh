@@ -299,7 +299,7 @@ bad_input)
   expect "nx: .* particles need about .* more than the memory available" $BIN -setup sod -nx 2000000000 -output_dir $W/x
   expect "nx: .* particles need about .* more than the memory available" $BIN -setup mhd_rotor -nx 2000000 -output_dir $W/x
   # 2.6e5 particles: 850 MiB estimated (the run's peak RSS is about 600 MB)
-  expect "particles need about 491 MiB, more than the -max_memory limit of 102 MiB" $BIN -setup lattice -dim 3 -nx 64 -max_memory 0.1 -output_dir $W/x
+  expect "particles need about 386 MiB, more than the -max_memory limit of 102 MiB" $BIN -setup lattice -dim 3 -nx 64 -max_memory 0.1 -output_dir $W/x
   expect "exceed PETSc's 32-bit index range" $BIN -setup lattice -dim 3 -nx 700 -max_memory 1e5 -output_dir $W/x
   expect "max_memory must be >= 0" $BIN -setup sod -max_memory -1 -output_dir $W/x
   ;;
