@@ -3,9 +3,6 @@
 
 #include <memory>
 #include <new>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 #include "core/options_check.hpp"
 #include "core/sim.hpp"
@@ -31,26 +28,8 @@ PetscErrorCode ExtAdapter(void *ctx, PetscReal t, PetscInt n, const spmhd::State
 }
 }  // namespace
 
-namespace {
-// libsuperlu_dist (which Debian's PETSc links) turns glibc's mmap allocation and heap trimming off
-// as it loads (mallopt(M_MMAP_MAX, 0) and mallopt(M_TRIM_THRESHOLD, -1)): every array then lives in
-// the brk heap, nothing freed goes back, and the peak resident set is the heap's high-water mark
-// with its holes. Blocks of 32 MiB and more (glibc's own largest mmap threshold) go back to mmap
-// and are returned when freed; the heap's top is trimmed past 64 MiB free. The 3D Orszag-Tang
-// slab at N = 1e6 peaks at 0.95 KiB per particle instead of 1.17 (bench/memory.sh), for 5% more
-// wall time there from the fresh pages; runs whose arrays are all below 32 MiB keep the heap.
-void RestoreMallocDefaults() {
-#if defined(__GLIBC__)
-  mallopt(M_MMAP_MAX, 65536);
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 64 << 20);
-#endif
-}
-}  // namespace
-
 PetscErrorCode SpmhdCreate(MPI_Comm comm, Spmhd *s) {
   PetscFunctionBegin;
-  RestoreMallocDefaults();
   *s = new (std::nothrow) _p_Spmhd(comm);
   PetscCheck(*s, comm, PETSC_ERR_MEM, "cannot allocate the spmhd module");
   PetscFunctionReturn(0);

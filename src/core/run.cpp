@@ -34,7 +34,10 @@ PetscErrorCode Sim::Run() {
     // The next output time first: the snapshot records where the run goes on (a restart repeats it).
     out_.SetNextOutput(ctl_.output_dt > 0 ? st_.Time() + ctl_.output_dt : ctl_.t_final);
     PetscCall(out_.WriteNext());
-  } else PetscCall(out_.ResumeDiagnostics());
+  } else {
+    PetscCall(st_.Start());  // nothing unless the restart left the start to it (a global-step snapshot into individual steps)
+    PetscCall(out_.ResumeDiagnostics());
+  }
   PetscCheck(st_.TimeStep() > 0 && std::isfinite(st_.TimeStep()), comm_, PETSC_ERR_FP, "time step is not positive (dt = %g)", (double)st_.TimeStep());
   PetscLogDouble wall0;
   PetscCall(PetscTime(&wall0));

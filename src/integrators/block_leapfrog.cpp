@@ -123,7 +123,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     const PetscReal *a = aux.data();
     PetscInt bad = -1;
     for (PetscInt p = 0; p < n; ++p) {
-      // the bin's step the last block left (or, from a global-step snapshot, the particle's own limit)
+      // the bin's step the last block left (or the particle's own limit: an earlier version's global-step snapshot)
       const PetscReal dtb = a[p * m_.lay.naux + aDtBin] > 0 ? a[p * m_.lay.naux + aDtBin] : a[p * m_.lay.naux + aDtLim];
       if (!(dtb > 0)) bad = p;
       k[p] = BinFor(dtb, dt);

@@ -31,8 +31,9 @@ class BlockLeapfrog {
   // After the first evaluation of the run: each particle in the finest bin of itself and its
   // neighbours (then the limiter), stored as its step in aux[aDtBin].
   PetscErrorCode StartBins(PetscReal dt_max);
-  // After a restart: the finest step of the bins in aux[aDtBin] (or of the limits in aux[aDtLim]
-  // of a global-step snapshot).
+  // After a restart from an individual-step snapshot: the finest step of the bins in aux[aDtBin]
+  // (or of the limits in aux[aDtLim], which global-step runs of earlier versions wrote; a
+  // global-step snapshot now has no bin slots, and the run starts afresh, Stepper::Resume).
   PetscErrorCode ResumeBins();
   // One block of length dt from time t: on return every particle is synchronised at t + dt with
   // its rates F(t + dt) in the swarm field "rate" and its next bin in aux[aDtBin].

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <iterator>
 
+#include "core/tight.hpp"
 #include "core/events.hpp"
 #include "core/guards.hpp"
 #include "io/diagnostics.hpp"
@@ -336,9 +337,9 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
   // MHD: B, div B, curl B, h|div B|/|B|, the artificial resistivity and psi (physical units).
   std::vector<PetscReal> divB, curlB, err;
   if (par_.mhd.on) {
-    divB.resize(n);
-    curlB.resize(3 * n);
-    err.resize(n);
+    ResizeDiscard(divB, n);
+    ResizeDiscard(curlB, 3 * n);
+    ResizeDiscard(err, n);
     PetscCall(MhdDivCurlB(par_, rhs_.List(), lp, divB.data(), curlB.data()));
     for (PetscInt p = 0; p < n; ++p) {
       const PetscReal *B = lp.Bv(p);
@@ -492,6 +493,7 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   const int na = (int)lay_.naux;
   const auto *state = need("restart/state", (int)lay_.nvar), *aux = need("restart/aux", na);
   std::vector<PetscReal> aux_conv;
+  PetscBool bins = PETSC_TRUE;  // the individual steps' slots are in the file (or not needed)
   for (const int old_n : {(int)aDlnhDtPrev, (int)kNauxCore, (int)kNaux}) {
     if (aux || old_n == na || !need("restart/aux", old_n)) continue;
     // Written before the h guess kept its previous d ln h/dt (6 columns: the first guesses are
@@ -508,6 +510,7 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
       }
     }
     aux = &aux_conv;
+    bins = old_n >= na ? PETSC_TRUE : PETSC_FALSE;
     sd.fields.erase("restart/aux");  // the converted copy replaces it
   }
   const auto *rate = need("restart/rate", (int)lay_.nvar), *m = need("m", 1), *flag = need("restart/flag", 1);
@@ -569,7 +572,7 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   std::vector<PetscInt64>().swap(sd.ids);
   std::vector<PetscReal>().swap(aux_conv);
   PetscCall(st_.Migrate());
-  PetscCall(st_.Resume(sd.meta.time, sd.meta.step, R("dt_next")));
+  PetscCall(st_.Resume(sd.meta.time, sd.meta.step, R("dt_next"), bins));
   next_output_ = R("next_output");
   output_index_ = (PetscInt)I("output_index");
   PetscFunctionReturn(0);

@@ -10,8 +10,9 @@ namespace spmhd {
 // Registers the slots of -mhd_formulation: "B" (or "B_over_rho") and, with cleaning, "psi" (or
 // "psi_over_ch"); "A" and "phi"; or "alpha_euler" and "beta_euler" (mhd/potentials.hpp).
 void MhdRegisterSlots(const Params &par, StateLayout *lay);
-// B (physical) of particles [begin, end) from the state (times rho for b_over_rho), and psi
-// (physical: c_h psi/c_h for constrained cleaning) given lp.ch.
+// B (physical) of particles [begin, end): read in place from the state slot (lp.iBS), or with
+// b_over_rho rho times the slot into lp.B; and psi (physical: c_h psi/c_h for constrained
+// cleaning) given lp.ch.
 void MhdFillFields(const Params &par, const StateLayout &lay, PetscInt begin, PetscInt end, LocalParticles &lp);
 // Fast magnetosonic speed sqrt(c^2 + B^2/(mu0 rho)) into qVsig for owned particles.
 void MhdSignalSpeeds(const Params &par, LocalParticles &lp);

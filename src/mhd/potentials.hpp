@@ -15,7 +15,8 @@ namespace spmhd {
 struct FormulationOps {
   const char *name;
   void (*slots)(const Params &par, StateLayout *lay);
-  // B of the owned particles from the state into lp.B, and the ideal rates into lp.prate.
+  // B of the owned particles (lp.Bv: into lp.B, or for the direct-B formulation its state slot,
+  // lp.iBS), and the ideal rates into lp.prate.
   PetscErrorCode (*field)(const Params &par, const StateLayout &lay, const NeighbourList &nl, LocalParticles &lp);
   // After the force pass (ghost densities known): the rates of the formulation's slots.
   PetscErrorCode (*rates)(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,

@@ -70,7 +70,9 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
   // The arrays used only here (h2bin, pc, fill) are freed at the end, so that they take no memory
   // while the list is used. (h2bin serves as the scratch copy of h here; it gets the reaches below.)
-  std::vector<PetscReal> h2bin(h, h + nloc);
+  std::vector<PetscReal> h2bin;
+  ResizeDiscard(h2bin, nloc);
+  std::copy_n(h, nloc, h2bin.begin());
   std::nth_element(h2bin.begin(), h2bin.begin() + nloc / 2, h2bin.end());
   const PetscReal href = nloc ? std::max(h2bin[nloc / 2], hmax / 3) : hmax;
   const PetscReal reachlen = std::max(radius * href, PETSC_SMALL);
@@ -95,7 +97,8 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     for (int d = 0; d < dim; ++d) c[d] = std::min<PetscInt>(nc[d] - 1, std::max<PetscInt>(0, (PetscInt)((y[d] - blo[d]) * inv[d])));
   };
   // Counting sort of particles into cells, and the largest h of each cell.
-  std::vector<PetscInt> pc(nloc);
+  std::vector<PetscInt> pc;
+  ResizeDiscard(pc, nloc);
   AssignTight(cell_start_, ncell + 1, (PetscInt)0);
   AssignTight(cell_hmax_, ncell, (PetscReal)0);
   for (PetscInt p = 0; p < nloc; ++p) {
@@ -116,7 +119,9 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   for (PetscInt p = 0; p < nown; ++p) cell_owned_[pc[p]] = 1;
   ResizeDiscard(cell_items_, nloc);
   {
-    std::vector<PetscInt> fill(cell_start_.begin(), cell_start_.end() - 1);
+    std::vector<PetscInt> fill;
+    ResizeDiscard(fill, ncell);
+    std::copy_n(cell_start_.begin(), ncell, fill.begin());
     for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill[pc[p]]++] = p;
   }
   // Positions (0 on inactive axes) and squared reaches radius^2 h^2 in bin order, one array each:
@@ -137,10 +142,12 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   for (int d = 0; d < dim; ++d) reach[d] = (PetscInt)std::ceil(radius * hmax * inv[d] * (1 - 1e-12));
   AssignTight(begin_, nown, (std::uint32_t)0);
   AssignTight(count_, nown, (PetscInt)0);
-  // code_ keeps its size from the last build, or starts at 1.6 bytes per expected pair; where that
-  // is short it grows to the bytes so far plus, for the owned particles still to come, 5% more
-  // than the mean so far.
-  if (code_.size() < (size_t)(1.6 * nown * pairs_hint)) PetscCall(code_.Resize((size_t)(1.6 * nown * pairs_hint) + PackedIds::kPad));
+  // code_ keeps its size from the last build, or starts at 5% more bytes per particle than the last
+  // build's (the first: 1.6 bytes per expected pair), so that builds of the same particles do not
+  // grow and shrink it each time; where that is short it grows to the bytes so far plus, for the
+  // owned particles still to come, 5% more than the mean so far.
+  const double row_bytes = nbytes_ > 0 && nown_built_ > 0 ? 1.05 * (double)nbytes_ / (double)nown_built_ : 1.6 * pairs_hint;
+  if (code_.size() < (size_t)(row_bytes * nown)) PetscCall(code_.Resize((size_t)(row_bytes * nown) + PackedIds::kPad));
   size_t npairs = 0, nbytes = 0, ncand_max = 0;
   PetscInt ndone = 0;
   // Squared gap along one axis between two bins dc apart.
@@ -222,6 +229,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   }
   npairs_ = (PetscInt)npairs;
   nbytes_ = nbytes;
+  nown_built_ = nown;
   // The next build reuses the memory; a list that came out more than 10% short of it (the first
   // estimate, a halo that narrowed) gives the surplus back, keeping 5%.
   if (code_.size() > nbytes + nbytes / 10 + PackedIds::Bytes(ncand_max) + 4096) PetscCall(code_.Resize(nbytes + nbytes / 20 + PackedIds::Bytes(ncand_max)));
@@ -233,6 +241,7 @@ PetscErrorCode NeighbourList::ByteBuffer::Resize(std::size_t m) {
   void *q = std::realloc(p, m);
   PetscCheck(q || m == 0, PETSC_COMM_SELF, PETSC_ERR_MEM, "Out of memory for the neighbour list (%zu bytes)", m);
   p = (unsigned char *)q, n = m;
+  AdviseHugePages(p, n);  // the part past the old size is not touched yet
   PetscFunctionReturn(0);
 }
 

@@ -212,6 +212,7 @@ class NeighbourList {
   PetscReal shrink_ = 0;
   PetscInt npairs_ = 0;
   std::size_t nbytes_ = 0;
+  PetscInt nown_built_ = 0;  // owned particles of the last build
 };
 
 }  // namespace spmhd

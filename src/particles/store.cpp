@@ -6,6 +6,8 @@
 #include <cstring>
 #include <numeric>
 
+#include "core/tight.hpp"
+
 namespace spmhd {
 
 using namespace fields;
@@ -255,7 +257,8 @@ PetscErrorCode ParticleStore::SortZOrder() {
   }
   PetscCall(sf.Restore());
   PetscCall(gf.Restore());
-  std::vector<PetscInt> perm(n);
+  std::vector<PetscInt> perm;
+  ResizeDiscard(perm, n);
   std::iota(perm.begin(), perm.end(), 0);
   auto less = [&key](PetscInt a, PetscInt b) { return key[a] < key[b]; };
   const bool sorted = std::is_sorted(perm.begin(), perm.end(), less);

@@ -41,21 +41,23 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, Pets
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscInt n;
   PetscCall(store_.LocalSize(&n));
-  PetscReal hmax = hmax_at_least, vmax = 0;
+  PetscReal hmax = hmax_at_least, vmax = 0, xabs = 0;
   for (PetscInt p = 0; p < n; ++p) {
     hmax = std::max(hmax, aux[p * lay_.naux + aH]);
     const PetscReal *v = s + p * lay_.nvar + lay_.iv;
     vmax = std::max(vmax, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    for (int d = 0; d < 3; ++d) xabs = std::max(xabs, std::fabs(s[p * lay_.nvar + lay_.ix + d]));
   }
-  PetscReal loc[3] = {hmax, vmax, Excursion(s, n)}, glob[3];
-  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
+  PetscReal loc[4] = {hmax, vmax, Excursion(s, n), xabs}, glob[4];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_REAL, MPI_MAX, comm_));
   const PetscReal R = kernels::Radius(par_.kernel);
   // Particles that strayed out of their rank's block (migration waits for -migrate_margin) need
   // their neighbours that much farther out.
   halo_excursion_ = glob[2];
   // Wide enough for the support with the list skin, the closing of two particles over the steps
   // the halo is to serve, and the excursion.
-  const PetscReal width = R * (1 + par_.skin) * glob[0] * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + halo_excursion_;
+  // (and twice the rounding bound of the single-precision positions HaloValid compares with)
+  const PetscReal width = R * (1 + par_.skin) * glob[0] * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + halo_excursion_ + 4 * glob[3] * FLT_EPSILON;
   PetscCall(halo_.Build(store_, n, s, lay_.nvar, width));
   PetscCall(PetscInfo(nullptr, "halo: %" PetscInt_FMT " ghosts for %" PetscInt_FMT " owned particles, width %g (largest h %g)\n", halo_.NumGhosts(), n, (double)width, (double)glob[0]));
   ++nhalo_builds_;

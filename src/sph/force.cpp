@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/tight.hpp"
+
 namespace spmhd {
 
 namespace {
@@ -20,13 +22,14 @@ inline PetscReal SubtractWeight(const MhdParams &mp, PetscReal P, PetscReal B2) 
   return (mp.subtract_beta - beta) / (mp.subtract_beta - b0);
 }
 
-// MHD: Maxwell stress (and subtraction) from lp.B; INDUCTION: also the direct-B rates (induction,
+// MHD: Maxwell stress (and subtraction) from B (lp.Bv: the state slot, or lp.B); INDUCTION: also the direct-B rates (induction,
 // div B, cleaning, artificial resistivity) of -mhd_formulation b. The potential formulations write
 // their own rates after this pass (mhd/potentials.cpp).
 // Each pair once (symmetric): the pass visits the pair (i, j) of two owned particles from the
 // smaller index and adds both sides, i's with m_j and j's with m_i (every pair term below is
 // antisymmetric or symmetric under i <-> j); a ghost j gets no share (its owner adds it). The
-// sums per particle go into their rate slots (acceleration, du/dt, induction) and into Acc (the
+// sums per particle go into their rate slots (acceleration, du/dt, induction; for the B formulation
+// the rest of dB/dt in the position slots until the end) and into Acc (the
 // rest), and the rates are formed from them once every pair is done.
 template <class K, bool MHD, bool INDUCTION>
 PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
@@ -47,7 +50,8 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   // sigma/h^(dim+1), 1/(Omega rho) and 1/(Omega rho^2) (1/Omega, for the resistivity's Fbar, is
   // the third times rho).
   enum PairFactor : int { fHinv = 0, fFac, fRhoO, fRhoO2, kPf };
-  std::vector<PetscReal> pf((size_t)kPf * lp.nloc);
+  std::vector<PetscReal> pf;
+  ResizeDiscard(pf, (size_t)kPf * lp.nloc);
   for (PetscInt j = 0; j < lp.nloc; ++j) {
     const PetscReal hinv = 1.0 / lp.Q(j, qH), Oinv = 1.0 / lp.Q(j, qOmega), rhoinv = 1.0 / lp.Q(j, qRho);
     PetscReal *f = &pf[(size_t)kPf * j];
@@ -66,7 +70,8 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   struct Acc {
     PetscReal vsig, divB, sdiv;
   };
-  std::vector<Acc> acc(nown);
+  std::vector<Acc> acc;
+  ResizeDiscard(acc, nown);
   for (PetscInt i = 0; i < nown; ++i) {
     acc[i] = Acc{};
     acc[i].vsig = lp.Q(i, qVsig);

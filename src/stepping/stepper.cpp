@@ -91,12 +91,13 @@ PetscErrorCode Stepper::SetFromOptions(PetscBool help) {
 
 // The halo's margin is the step the run had there: with individual steps, the finest bin's (as
 // the run that wrote the snapshot had it), so that the restarted run repeats it to the last bit.
-PetscErrorCode Stepper::Resume(PetscReal time, PetscInt step, PetscReal dt_next) {
+PetscErrorCode Stepper::Resume(PetscReal time, PetscInt step, PetscReal dt_next, PetscBool bins) {
   PetscFunctionBegin;
   time_ = time;
   step_ = step;
   dt_next_ = dt_next;
   rhs_.SetStepHint(dt_next);
+  if (blk_ && !bins) PetscFunctionReturn(0);  // a global-step snapshot: Start evaluates every particle and sets the bins
   if (blk_) {
     PetscCall(blk_->ResumeBins());
     rhs_.SetStepHint(blk_->FinestStep());

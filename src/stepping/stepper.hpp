@@ -39,7 +39,9 @@ class Stepper {
   PetscErrorCode Migrate();
   PetscInt64 Migrations() const { return nmigrate_; }
   // Restart: continue at (time, step) with the step limit the run had there.
-  PetscErrorCode Resume(PetscReal time, PetscInt step, PetscReal dt_next);
+  // bins: the restart read the individual steps' aux slots (a snapshot of an individual-step run);
+  // without them an individual-step run starts afresh at the snapshot's time (Start).
+  PetscErrorCode Resume(PetscReal time, PetscInt step, PetscReal dt_next, PetscBool bins);
 
   TS Ts() const { return ts_; }
   ArkodeIntegrator *Arkode() const { return ark_.get(); }

@@ -298,10 +298,15 @@ bad_input)
   expect "nx, -ny, -nz: the particle count overflows 64-bit" $BIN -setup lattice -dim 3 -nx 3000000 -output_dir $W/x
   expect "nx: .* particles need about .* more than the memory available" $BIN -setup sod -nx 2000000000 -output_dir $W/x
   expect "nx: .* particles need about .* more than the memory available" $BIN -setup mhd_rotor -nx 2000000 -output_dir $W/x
-  # 2.6e5 particles: 850 MiB estimated (the run's peak RSS is about 600 MB)
+  # 2.6e5 particles: 386 MiB estimated (the run's peak RSS is about 300 MB)
   expect "particles need about 386 MiB, more than the -max_memory limit of 102 MiB" $BIN -setup lattice -dim 3 -nx 64 -max_memory 0.1 -output_dir $W/x
   expect "exceed PETSc's 32-bit index range" $BIN -setup lattice -dim 3 -nx 700 -max_memory 1e5 -output_dir $W/x
   expect "max_memory must be >= 0" $BIN -setup sod -max_memory -1 -output_dir $W/x
+  expect "malloc_mmap_threshold must be in \\[0, 1024\\] MiB" $BIN -setup sod -malloc_mmap_threshold -1 -output_dir $W/x
+  # The allocator setting changes where arrays live (here the 1.4 MiB arrays), not a digit of the results.
+  for m in 0 1; do run $BIN -setup lattice -dim 3 -nx 24 -max_steps 5 -output_dt 0 -output_dir $W/m$m -quiet -malloc_mmap_threshold $m; done
+  cmp -s $W/m0/diagnostics.csv $W/m1/diagnostics.csv && echo "ok   diagnostics equal with -malloc_mmap_threshold 0 and 1" ||
+    { echo "FAIL diagnostics differ with -malloc_mmap_threshold 0 and 1"; fail=1; }
   ;;
 snapshot_kill)
   # Atomic snapshots: SIGKILL while a snapshot is being written (its temporary snap_NNNNN.h5.tmp
@@ -395,7 +400,7 @@ help)
   $BIN -help > $W/h 2>&1 || { echo "FAIL -help exit status"; fail=1; }
   for o in -setup -dim -nx -ny -nz -t_final -output_dir -output_dt -restart -sph_kernel -sph_hfact -sph_htol -sph_cfl \
            -sph_cforce -eos_type -eos_gamma -av_switch -av_alpha -av_alpha_min -ac_alpha -ts_type -integrator -quiet \
-           -lattice_type -kh_ramp -sod_rho_left -max_memory -options_allow_unused; do
+           -lattice_type -kh_ramp -sod_rho_left -max_memory -malloc_mmap_threshold -options_allow_unused; do
     grep -q -- "$o" $W/h && echo "ok   $o listed" || { echo "FAIL $o missing from -help"; fail=1; }
   done
   for v in m4 m5 m6 wendland_c2 wendland_c4 wendland_c6 gaussian mm97 cd10 isothermal; do

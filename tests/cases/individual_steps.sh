@@ -36,6 +36,13 @@ run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 16 -output_dir $W/ra -quiet
 run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 16 -t_final 0.03 -output_dir $W/rs -quiet
 run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 16 -output_dir $W/rs -restart $W/rs/snap_00003.h5 -quiet
 $CMP diff $W/ra/snap_00005.h5 $W/rs/snap_00005.h5 x,v,rho,h,u,restart/state,restart/aux,restart/rate 0 | sed "s/^/restart: /" || fail=1
+# A global-step snapshot (no bin slots in its aux) restarted with individual steps: the run starts
+# its bins afresh there and reaches t_final, its energy within the test's bound of the snapshot's.
+run $BIN -options_file $O/sedov.opts -nx 12 -ts_leapfrog_individual 0 -t_final 0.02 -output_dir $W/gi -quiet
+run $BIN -options_file $O/sedov.opts -nx 12 -t_final 0.03 -output_dir $W/gi -restart $W/gi -quiet
+awk -F, 'NR == 2 { e0 = $4 + $5 } NR > 1 { t = $2; e = $4 + $5 } END { d = (e - e0) / e0; if (d < 0) d = -d;
+         ok = t > 0.0299 && d < 2e-3; printf "%s global-step snapshot restarted with individual steps: t %.4g, energy change %.2e (bound 2e-3)\n", ok ? "ok  " : "FAIL", t, d; exit !ok }' \
+  $W/gi/diagnostics.csv || fail=1
 
 # The 3D magnetised blast, individual against global steps, with each cleaning of -mhd_cleaning.
 for cl in constrained dedner none; do
