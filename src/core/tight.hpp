@@ -49,6 +49,15 @@ void ResizeDiscard(std::vector<T> &v, std::size_t n) {
   v.resize(n);
 }
 
+// A fresh work array of n value-initialised elements (the huge-page advice for a large block).
+template <class T>
+std::vector<T> TightArray(std::size_t n) {
+  std::vector<T> v;
+  ReserveTight(v, n);
+  v.resize(n);
+  return v;
+}
+
 template <class T>
 void AssignTight(std::vector<T> &v, std::size_t n, const T &value) {
   if (n > v.capacity()) ReserveTight(v, n);

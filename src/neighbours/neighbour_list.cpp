@@ -70,8 +70,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
   // The arrays used only here (h2bin, pc, fill) are freed at the end, so that they take no memory
   // while the list is used. (h2bin serves as the scratch copy of h here; it gets the reaches below.)
-  std::vector<PetscReal> h2bin;
-  ResizeDiscard(h2bin, nloc);
+  std::vector<PetscReal> h2bin = TightArray<PetscReal>(nloc);
   std::copy_n(h, nloc, h2bin.begin());
   std::nth_element(h2bin.begin(), h2bin.begin() + nloc / 2, h2bin.end());
   const PetscReal href = nloc ? std::max(h2bin[nloc / 2], hmax / 3) : hmax;
@@ -97,8 +96,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     for (int d = 0; d < dim; ++d) c[d] = std::min<PetscInt>(nc[d] - 1, std::max<PetscInt>(0, (PetscInt)((y[d] - blo[d]) * inv[d])));
   };
   // Counting sort of particles into cells, and the largest h of each cell.
-  std::vector<PetscInt> pc;
-  ResizeDiscard(pc, nloc);
+  std::vector<PetscInt> pc = TightArray<PetscInt>(nloc);
   AssignTight(cell_start_, ncell + 1, (PetscInt)0);
   AssignTight(cell_hmax_, ncell, (PetscReal)0);
   for (PetscInt p = 0; p < nloc; ++p) {
@@ -119,8 +117,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   for (PetscInt p = 0; p < nown; ++p) cell_owned_[pc[p]] = 1;
   ResizeDiscard(cell_items_, nloc);
   {
-    std::vector<PetscInt> fill;
-    ResizeDiscard(fill, ncell);
+    std::vector<PetscInt> fill = TightArray<PetscInt>(ncell);
     std::copy_n(cell_start_.begin(), ncell, fill.begin());
     for (PetscInt p = 0; p < nloc; ++p) cell_items_[fill[pc[p]]++] = p;
   }

@@ -160,8 +160,7 @@ PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscRea
   PetscFunctionBegin;
   const PetscInt nloc = nown_ + nghost_;
   // (a buffer of this call only: it takes no memory between the broadcasts)
-  std::vector<PetscReal> cols;
-  ResizeDiscard(cols, (size_t)nloc * nc);
+  std::vector<PetscReal> cols = TightArray<PetscReal>((size_t)nloc * nc);
   for (PetscInt p = 0; p < nown_; ++p)
     for (PetscInt c = 0; c < nc; ++c) cols[p * nc + c] = local[p * k + c0 + c];
   PetscCall(Bcast(nc, cols.data(), -1));

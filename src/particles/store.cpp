@@ -257,8 +257,7 @@ PetscErrorCode ParticleStore::SortZOrder() {
   }
   PetscCall(sf.Restore());
   PetscCall(gf.Restore());
-  std::vector<PetscInt> perm;
-  ResizeDiscard(perm, n);
+  std::vector<PetscInt> perm = TightArray<PetscInt>(n);
   std::iota(perm.begin(), perm.end(), 0);
   auto less = [&key](PetscInt a, PetscInt b) { return key[a] < key[b]; };
   const bool sorted = std::is_sorted(perm.begin(), perm.end(), less);

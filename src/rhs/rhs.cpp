@@ -377,7 +377,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       const PetscInt p = slot(c);
       PetscReal *a = &aux[p * lay_.naux];
       a[aH] = lp_.Q(p, qH);
-      if (lay_.naux > aAlphaB) {  // what an inactive particle shows its neighbours (individual steps)
+      if (lay_.naux == kNaux) {  // what an inactive particle shows its neighbours (individual steps)
         a[aRho] = lp_.Q(p, qRho);
         a[aOmega] = lp_.Q(p, qOmega);
         a[aAlphaB] = lp_.Q(p, qAlphaB);
@@ -439,7 +439,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       for (PetscInt c = 0; c < nact; ++c) std::copy_n(&rates_c_[c * nvar], nvar, rates + perm_[c] * nvar);
     // kinematic mode applies no accelerations: no force criterion
     const bool kin = par_.kin.flow != KinematicFlow::None;
-    if (lay_.naux > aDtLim)
+    if (lay_.naux == kNaux)  // the bins' step limits (individual steps)
       for (PetscInt c = 0; c < nact; ++c) aux[slot(c) * lay_.naux + aDtLim] = dt_each_[c];
     PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
     PetscCall(PetscLogStagePop());

@@ -50,8 +50,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   // sigma/h^(dim+1), 1/(Omega rho) and 1/(Omega rho^2) (1/Omega, for the resistivity's Fbar, is
   // the third times rho).
   enum PairFactor : int { fHinv = 0, fFac, fRhoO, fRhoO2, kPf };
-  std::vector<PetscReal> pf;
-  ResizeDiscard(pf, (size_t)kPf * lp.nloc);
+  std::vector<PetscReal> pf = TightArray<PetscReal>((size_t)kPf * lp.nloc);
   for (PetscInt j = 0; j < lp.nloc; ++j) {
     const PetscReal hinv = 1.0 / lp.Q(j, qH), Oinv = 1.0 / lp.Q(j, qOmega), rhoinv = 1.0 / lp.Q(j, qRho);
     PetscReal *f = &pf[(size_t)kPf * j];
@@ -70,8 +69,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   struct Acc {
     PetscReal vsig, divB, sdiv;
   };
-  std::vector<Acc> acc;
-  ResizeDiscard(acc, nown);
+  std::vector<Acc> acc = TightArray<Acc>(nown);
   for (PetscInt i = 0; i < nown; ++i) {
     acc[i] = Acc{};
     acc[i].vsig = lp.Q(i, qVsig);
