@@ -31,6 +31,16 @@ inline uint64_t Spread3(uint64_t v) {
 // so that a particle's neighbours lie close to it in memory (the pair loops then hit the cache).
 constexpr PetscInt64 kSortSub = 4;
 constexpr PetscInt64 kMortonMax = PetscInt64(1) << 21;  // Spread3 takes 21 bits per axis
+// Scratch of the reordering, bytes per particle (4 doubles: under the force pass's own work arrays).
+constexpr size_t kSortScratch = 32;
+
+// a[p * rec, + W) <- a[perm[p] * rec, + W) for p < n, through t (W bytes per particle); W = 0: w.
+template <size_t W>
+void GatherColumns(char *a, size_t rec, const PetscInt *perm, PetscInt n, char *t, size_t w = W) {
+  const size_t ww = W ? W : w;
+  for (PetscInt p = 0; p < n; ++p) std::memcpy(t + ww * p, a + rec * perm[p], ww);
+  for (PetscInt p = 0; p < n; ++p) std::memcpy(a + rec * p, t + ww * p, ww);
+}
 
 }  // namespace
 
@@ -246,28 +256,35 @@ PetscErrorCode ParticleStore::SortZOrder() {
   PetscCall(gf.Get(swarm, kGid));
   PetscCall(sf.Get(swarm, kState));
   const PetscInt64 *g = gf.data();
-  std::vector<std::pair<PetscInt64, PetscInt64>> key(n);
+  struct Key {
+    PetscInt64 z, gid;
+    PetscInt p;
+    bool operator<(const Key &o) const { return z != o.z ? z < o.z : gid < o.gid; }
+  };
+  std::vector<Key> key = TightArray<Key>(n);  // contiguous records: the sort reads no other array
   for (PetscInt p = 0; p < n; ++p) {
     PetscInt64 c[3] = {0, 0, 0};
     for (int d = 0; d < dom_.dim; ++d) {
       const PetscInt64 cd = (PetscInt64)std::floor((sf[p * nvar + d] - glo_[d]) / order_dx_[d] * kSortSub);
       c[d] = std::min(std::max<PetscInt64>(cd, 0), std::min<PetscInt64>(kSortSub * order_M_[d], kMortonMax) - 1);  // no wrap past 21 bits
     }
-    key[p] = {(PetscInt64)(Spread3(c[0]) | Spread3(c[1]) << 1 | Spread3(c[2]) << 2), g[p]};
+    key[p] = {(PetscInt64)(Spread3(c[0]) | Spread3(c[1]) << 1 | Spread3(c[2]) << 2), g[p], p};
   }
   PetscCall(sf.Restore());
   PetscCall(gf.Restore());
+  if (std::is_sorted(key.begin(), key.end())) PetscFunctionReturn(0);
+  std::sort(key.begin(), key.end());
   std::vector<PetscInt> perm = TightArray<PetscInt>(n);
-  std::iota(perm.begin(), perm.end(), 0);
-  auto less = [&key](PetscInt a, PetscInt b) { return key[a] < key[b]; };
-  const bool sorted = std::is_sorted(perm.begin(), perm.end(), less);
-  if (!sorted) std::sort(perm.begin(), perm.end(), less);
-  if (sorted) PetscFunctionReturn(0);
-  // Each field permuted in place (record p <- record perm[p]), cycle by cycle with one record held
-  // aside: a copy of the field would be the largest allocation of the step (13 doubles per particle
-  // for aux, with the state's freed only after it).
+  for (PetscInt p = 0; p < n; ++p) perm[p] = key[p].p;
+  std::vector<Key>().swap(key);  // freed before the scratch below
+  // Each field permuted (record p <- record perm[p]) as a gather of a few columns at a time through
+  // one scratch of kSortScratch bytes per particle, then copied back: the gather reads near
+  // sequentially, since a step moves few particles far in the order (most shift by a few places),
+  // where following the permutation's cycles in place jumped through the whole field (at 4.5e6
+  // particles 1.2-2.6 s a step for the six fields, against 0.3 s for this). A copy of a whole field
+  // would be the largest allocation of the step (11 doubles per particle for the state).
   const char *names[] = {kState, kGid, kMass, kFlag, kAux, kRate};
-  std::vector<char> done(n), held;
+  std::vector<char> tmp = TightArray<char>((size_t)n * kSortScratch);
   for (const char *name : names) {
     PetscInt bs;
     PetscDataType type;
@@ -275,21 +292,16 @@ PetscErrorCode ParticleStore::SortZOrder() {
     size_t sz;
     PetscCall(DMSwarmGetField(swarm, name, &bs, &type, (void **)&a));
     PetscCall(PetscDataTypeGetSize(type, &sz));
-    const size_t rec = sz * (size_t)bs;
-    held.resize(rec);
-    std::fill(done.begin(), done.end(), 0);
-    for (PetscInt p = 0; p < n; ++p) {
-      if (done[p] || perm[p] == p) continue;
-      std::memcpy(held.data(), a + rec * p, rec);
-      for (PetscInt j = p;;) {
-        const PetscInt k = perm[j];
-        done[j] = 1;
-        if (k == p) {
-          std::memcpy(a + rec * j, held.data(), rec);
-          break;
-        }
-        std::memcpy(a + rec * j, a + rec * k, rec);
-        j = k;
+    const size_t rec = sz * (size_t)bs, cols = std::max<size_t>(1, kSortScratch / sz);
+    for (size_t c0 = 0; c0 < (size_t)bs; c0 += cols) {
+      const size_t off = c0 * sz, w = std::min(cols, (size_t)bs - c0) * sz;
+      switch (w) {  // the common widths as constants, so that each copy is a move, not a call
+        case 4: GatherColumns<4>(a + off, rec, perm.data(), n, tmp.data()); break;
+        case 8: GatherColumns<8>(a + off, rec, perm.data(), n, tmp.data()); break;
+        case 16: GatherColumns<16>(a + off, rec, perm.data(), n, tmp.data()); break;
+        case 24: GatherColumns<24>(a + off, rec, perm.data(), n, tmp.data()); break;
+        case 32: GatherColumns<32>(a + off, rec, perm.data(), n, tmp.data()); break;
+        default: GatherColumns<0>(a + off, rec, perm.data(), n, tmp.data(), w);
       }
     }
     PetscCall(DMSwarmRestoreField(swarm, name, &bs, &type, (void **)&a));
