@@ -5,7 +5,7 @@
 # MASSIF=1, it also prints the heap at the peak and at the last step, by owner (massif, the same
 # run; slow: use NX <= 64).
 #   bench/memory.sh [BUILD_DIR, build] [NX, 200] [more options ...]
-#   NX 200: N = 1 000 000; NX 632: N = 1e7 (8.6 GiB at 0.87 KiB per particle).
+#   NX 200: N = 1 000 000; NX 632: N = 1e7 (8.9 GiB at 0.90 KiB per particle).
 set -eu
 B=${1:-build}; NX=${2:-200}
 shift $(( $# < 2 ? $# : 2 ))
