@@ -64,7 +64,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     hmax = std::max(hmax, h[p]);
   }
   // Bins sized by a typical h rather than the largest: h_ref = the median h (at least hmax/3, which
-  // bounds the search extent), bins of radius * h_ref / kSub aligned with the DMDA grid as it was
+  // bounds the search extent), bins of radius * h_ref aligned with the DMDA grid as it was
   // before its rounding to the ranks (quarter-cell lattice; the same on every rank count). Each particle searches the bins within radius * hmax but skips a bin
   // whose box lies farther than radius * max(h_i, max h in the bin): exact for the pair criterion
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
@@ -77,8 +77,11 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   const PetscReal reachlen = std::max(radius * href, PETSC_SMALL);
   PetscReal bin[3] = {1, 1, 1}, blo[3] = {0, 0, 0};
   PetscInt nc[3] = {1, 1, 1};
-  constexpr int kSub = 2;
-  for (int d = 0; d < dim; ++d) bin[d] = 0.25 * dacell[d] * std::ceil(4.0 * reachlen / (kSub * dacell[d]) * (1 - 1e-12));
+  // Bins as wide as the reach (rounded up to quarter cells). Half as wide (session 8) searched more
+  // rows and runs per bin, each gathered for fewer particles: with one reach per bin the builds took
+  // 0.46 instead of 0.54 us per particle at 1e6 (OT slab), 10.6 instead of 22.4 s on the Sedov
+  // blast at 5e5 (global step, 2 ranks), 3.1 instead of 6.3 s there with individual steps.
+  for (int d = 0; d < dim; ++d) bin[d] = 0.25 * dacell[d] * std::ceil(4.0 * reachlen / dacell[d] * (1 - 1e-12));
   for (;;) {
     for (int d = 0; d < dim; ++d) {
       blo[d] = origin[d] + std::floor((lo[d] - origin[d]) / bin[d]) * bin[d];
