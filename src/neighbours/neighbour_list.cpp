@@ -39,7 +39,7 @@ inline PetscInt AppendMasked(const PetscInt *ids, const PetscInt *mask, PetscInt
 
 PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride,
                                     const PetscReal *hin, PetscInt hstride, PetscReal radius, const PetscReal origin[3],
-                                    const PetscReal dacell[3], PetscReal pairs_hint) {
+                                    const PetscReal box[3], PetscReal pairs_hint) {
   PetscFunctionBegin;
   ResizeDiscard(hbuild_, nloc);
   for (PetscInt p = 0; p < nloc; ++p) hbuild_[p] = hin[p * hstride];
@@ -64,8 +64,8 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
     hmax = std::max(hmax, h[p]);
   }
   // Bins sized by a typical h rather than the largest: h_ref = the median h (at least hmax/3, which
-  // bounds the search extent), bins of radius * h_ref aligned with the DMDA grid as it was
-  // before its rounding to the ranks (quarter-cell lattice; the same on every rank count). Each particle searches the bins within radius * hmax but skips a bin
+  // bounds the search extent), bins of about radius * h_ref dividing the DMDA box (the same on every
+  // rank count, below). Each particle searches the bins within radius * hmax but skips a bin
   // whose box lies farther than radius * max(h_i, max h in the bin): exact for the pair criterion
   // r < radius * max(h_i, h_j), and cheap where h varies (shocks, voids).
   // The arrays used only here (h2bin, pc, fill) are freed at the end, so that they take no memory
@@ -77,11 +77,22 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   const PetscReal reachlen = std::max(radius * href, PETSC_SMALL);
   PetscReal bin[3] = {1, 1, 1}, blo[3] = {0, 0, 0};
   PetscInt nc[3] = {1, 1, 1};
-  // Bins as wide as the reach (rounded up to quarter cells). Half as wide (session 8) searched more
-  // rows and runs per bin, each gathered for fewer particles: with one reach per bin the builds took
+  // Bins of box/nb along each axis, nb a multiple of 4 (or 2, or 1 on a short axis) with bins at
+  // least as wide as the reach: the equal rank blocks of 1, 2 and 4 ranks along an axis have their
+  // boundaries on bin edges, so no bin mixes owned particles with another rank's and the pairs are
+  // summed in the same order on those rank counts. Half the reach (session 8) searched more rows and
+  // runs per bin, each gathered for fewer particles: with about one reach per bin the builds take
   // 0.46 instead of 0.54 us per particle at 1e6 (OT slab), 10.6 instead of 22.4 s on the Sedov
   // blast at 5e5 (global step, 2 ranks), 3.1 instead of 6.3 s there with individual steps.
-  for (int d = 0; d < dim; ++d) bin[d] = 0.25 * dacell[d] * std::ceil(4.0 * reachlen / dacell[d] * (1 - 1e-12));
+  for (int d = 0; d < dim; ++d) {
+    PetscInt nb = std::max<PetscInt>(1, (PetscInt)std::floor(box[d] / reachlen * (1 + 1e-12)));
+    for (PetscInt q = 4; q > 1; q /= 2)
+      if (nb >= q) {
+        nb = nb / q * q;
+        break;
+      }
+    bin[d] = box[d] / (PetscReal)nb;
+  }
   for (;;) {
     for (int d = 0; d < dim; ++d) {
       blo[d] = origin[d] + std::floor((lo[d] - origin[d]) / bin[d]) * bin[d];

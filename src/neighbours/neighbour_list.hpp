@@ -162,10 +162,10 @@ class NeighbourList {
  public:
   // x: positions of nloc particles with stride `stride`; h: smoothing lengths with stride hstride;
   // radius: kernel support in units of h, times (1 + skin). Lists are built for i < nown.
-  // origin, cell: corner and cell sizes of the grid the bins are aligned with (ParticleStore::OrderCellSize); pairs_hint: the
+  // origin, box: corner and edge lengths of the DMDA box, which the bins divide; pairs_hint: the
   // expected pairs per owned particle (sizes the list's memory at the first build).
   PetscErrorCode Build(int dim, PetscInt nown, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h,
-                       PetscInt hstride, PetscReal radius, const PetscReal origin[3], const PetscReal cell[3], PetscReal pairs_hint);
+                       PetscInt hstride, PetscReal radius, const PetscReal origin[3], const PetscReal box[3], PetscReal pairs_hint);
   // f(j) for each neighbour j of owned particle i, in list order.
   template <class F>
   void ForEach(PetscInt i, F &&f) const {

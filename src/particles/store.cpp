@@ -26,7 +26,7 @@ inline uint64_t Spread3(uint64_t v) {
 }
 
 // Particles are ordered along the Z-order curve of a grid kSortSub times finer than the DMDA cells
-// (as they were before their rounding to the ranks: OrderCellSize),
+// (as they were before their rounding to the ranks: order_dx_, the same on every rank count),
 // so that a particle's neighbours lie close to it in memory (the pair loops then hit the cache).
 constexpr PetscInt64 kSortSub = 4;
 constexpr PetscInt64 kMortonMax = PetscInt64(1) << 21;  // Spread3 takes 21 bits per axis

@@ -84,10 +84,6 @@ class ParticleStore {
   PetscMPIInt Rank() const { return rank_; }
   const Domain &Dom() const { return dom_; }
   PetscReal CellSize(int d) const { return dx_[d]; }
-  // The cell of the Z order and of the neighbour bins' lattice: the DMDA's before its cells were
-  // rounded to a multiple of the process grid, so the same on every rank count (1-, 2- and 4-rank
-  // runs sum their pairs in the same order).
-  PetscReal OrderCellSize(int d) const { return order_dx_[d]; }
   PetscInt NumCells(int d) const { return M_[d]; }
 
   DM swarm = nullptr;

@@ -115,10 +115,10 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool 
 // while the particles stay in its reach.
 PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
   PetscFunctionBegin;
-  const PetscReal dacell[3] = {store_.OrderCellSize(0), store_.OrderCellSize(1), store_.OrderCellSize(2)};
+  const PetscReal box[3] = {m_.grid_hi[0] - m_.grid_lo[0], m_.grid_hi[1] - m_.grid_lo[1], m_.grid_hi[2] - m_.grid_lo[2]};
   const PetscReal pairs = kernels::LatticeNeighbours(par_.kernel, par_.hfact, par_.skin, (int)par_.dim);
   PetscCall(nl_.Build((int)par_.dim, L.nown, L.nloc, L.S.data(), L.nvar, L.q.data() + qH, kNq, kernels::Radius(par_.kernel) * (1 + par_.skin),
-                      grid_lo_.data(), dacell, pairs));
+                      grid_lo_.data(), box, pairs));
   nl_valid_ = &L == &lp_ ? PETSC_TRUE : PETSC_FALSE;
   ++nlist_builds_;
   PetscFunctionReturn(0);

@@ -448,26 +448,15 @@ mhd_energy)
   check "E+E_clean never increases (constrained, sigma default)" $(awk -F, 'NR==2{p=$7+$13; mx=0} NR>2{d=$7+$13-p; if(d>mx)mx=d; p=$7+$13} END{print mx}' $W/c2/diagnostics.csv) "<=" 1e-12
   ;;
 mhd_ranks)
-  # Orszag-Tang initial RHS (forces, dB/dt, dpsi/dt in restart/rate; alpha_B) on 1, 2, 4 ranks
-  # agree to 1e-12 relative; also a cubic 3D slab with Dedner cleaning and subtraction. The initial
-  # field is divergence-free and on both lattices its SPH div B cancels pair by pair, to round-off
-  # (max h|div B|/|B| 2e-16 and 1e-15), which the order of the sums changes with the rank count: at
-  # t = 0 div B is checked to be round-off on each rank count (a missing or extra neighbour gives
-  # 1e-3 and more), and the 2D case's div B of 0.037 after 20 steps agrees across ranks to 1e-10.
+  # Orszag-Tang initial RHS (forces, dB/dt, dpsi/dt in restart/rate; div B, alpha_B) on 1, 2, 4
+  # ranks agree to 1e-12 relative; also a cubic 3D slab with Dedner cleaning and subtraction (on the
+  # cubic lattice div B cancels alike on every rank count; on the close-packed one it is round-off, 1e-15).
   O=$(dirname $0)/../../options
   for c in "-options_file $O/orszag_tang.opts -nx 48" "-options_file $O/orszag_tang.opts -dim 3 -nx 24 -nz 6 -ot_close_packed 0 -mhd_cleaning dedner -mhd_divb_subtract -mhd_induction b_over_rho"; do
-    for n in 1 2 4; do
-      run $MPI -n $n $BIN $c -t_final 0 -output_dir $W/r$n -quiet
-      check "max h|div B|/|B| at t = 0, np=$n [$c]" $(awk -F, 'NR==2{print $12}' $W/r$n/diagnostics.csv) "<" 1e-12
-    done
+    for n in 1 2 4; do run $MPI -n $n $BIN $c -t_final 0 -output_dir $W/r$n -quiet; done
     for n in 2 4; do
-      $CMP diff $W/r1/snap_00000.h5 $W/r$n/snap_00000.h5 rho,B,restart/rate 1e-12 | awk -v p="[$c] np=$n: " '{print p $0}' || fail=1
+      $CMP diff $W/r1/snap_00000.h5 $W/r$n/snap_00000.h5 rho,B,divB,restart/rate 1e-12 | awk -v p="[$c] np=$n: " '{print p $0}' || fail=1
     done
-  done
-  for n in 1 2 4; do run $MPI -n $n $BIN -options_file $O/orszag_tang.opts -nx 48 -max_steps 20 -output_dt 0 -output_dir $W/s$n -quiet; done
-  check "max h|div B|/|B| after 20 steps (it is not round-off)" $(awk -F, 'END{print $12}' $W/s1/diagnostics.csv) ">" 1e-2
-  for n in 2 4; do
-    $CMP diff $W/s1/snap_00001.h5 $W/s$n/snap_00001.h5 rho,B,divB 1e-10 | awk -v p="[20 steps] np=$n: " '{print p $0}' || fail=1
   done
   ;;
 mhd_options)

@@ -64,8 +64,8 @@ bool Pairs(const Cloud &c, PetscInt i, PetscInt j, PetscReal radius) {
 
 void TestList(const Cloud &c, PetscReal radius, const std::string &tag) {
   spmhd::NeighbourList nl;
-  const PetscReal origin[3] = {0, 0, 0}, cell[3] = {0.125, 0.125, 0.125};
-  PetscErrorCode ierr = nl.Build(c.dim, c.nown, c.nloc, c.x.data(), 3, c.h.data(), 1, radius, origin, cell, 50.0);
+  const PetscReal origin[3] = {0, 0, 0}, box[3] = {1, 1, 1};
+  PetscErrorCode ierr = nl.Build(c.dim, c.nown, c.nloc, c.x.data(), 3, c.h.data(), 1, radius, origin, box, 50.0);
   Check(ierr == 0, tag + ": Build returns 0");
   long missing = 0, extra = 0, pairs = 0;
   for (PetscInt i = 0; i < c.nown; ++i) {
@@ -134,8 +134,8 @@ int main(int argc, char **argv) {
   }
   {  // no particles at all
     spmhd::NeighbourList nl;
-    const PetscReal origin[3] = {0, 0, 0}, cell[3] = {0.125, 0.125, 0.125};
-    Check(nl.Build(3, 0, 0, nullptr, 3, nullptr, 1, radius, origin, cell, 50.0) == 0 && nl.NumPairs() == 0, "empty: Build gives no pairs");
+    const PetscReal origin[3] = {0, 0, 0}, box[3] = {1, 1, 1};
+    Check(nl.Build(3, 0, 0, nullptr, 3, nullptr, 1, radius, origin, box, 50.0) == 0 && nl.NumPairs() == 0, "empty: Build gives no pairs");
     spmhd::ReachMask rm;
     rm.Mark(3, 0, nullptr, 3, nullptr, 1, nullptr, radius, nullptr);
     Check(true, "empty: ReachMask::Mark returns");
