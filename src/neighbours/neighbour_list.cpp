@@ -82,8 +82,8 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // boundaries on bin edges, so no bin mixes owned particles with another rank's and the pairs are
   // summed in the same order on those rank counts. Half the reach (session 8) searched more rows and
   // runs per bin, each gathered for fewer particles: with about one reach per bin the builds take
-  // 0.46 instead of 0.54 us per particle at 1e6 (OT slab), 10.6 instead of 22.4 s on the Sedov
-  // blast at 5e5 (global step, 2 ranks), 3.1 instead of 6.3 s there with individual steps.
+  // 15% less time at 1e6 (OT slab) and half as long on the Sedov blast at 5e5 (bench/README.md,
+  // session 13).
   for (int d = 0; d < dim; ++d) {
     PetscInt nb = std::max<PetscInt>(1, (PetscInt)std::floor(box[d] / reachlen * (1 + 1e-12)));
     for (PetscInt q = 4; q > 1; q /= 2)
