@@ -82,7 +82,7 @@ PetscErrorCode NeighbourList::Build(int dim, PetscInt nown, PetscInt nloc, const
   // boundaries on bin edges, so no bin mixes owned particles with another rank's and the pairs are
   // summed in the same order on those rank counts. Half the reach (session 8) searched more rows and
   // runs per bin, each gathered for fewer particles: with about one reach per bin the builds take
-  // 15% less time at 1e6 (OT slab) and half as long on the Sedov blast at 5e5 (bench/README.md,
+  // 14% less time at 1e6 (OT slab) and half as long on the Sedov blast at 5e5 (bench/README.md,
   // session 13).
   for (int d = 0; d < dim; ++d) {
     PetscInt nb = std::max<PetscInt>(1, (PetscInt)std::floor(box[d] / reachlen * (1 + 1e-12)));
