@@ -276,13 +276,27 @@ bool NeighbourList::Track(PetscInt nloc, const PetscReal *x, PetscInt stride, Pe
 void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, PetscInt hstride, const char *mark,
                      PetscReal radius, char *keep) {
   if (nloc == 0) return;
-  PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hsum = 0;
+  // The marked particles' bounding box, their mean h and the largest h of all: a kept particle
+  // lies within radius times that largest h of a marked one, so the grid covers the box grown by it.
+  PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hsum = 0, hall = 0;
   for (int d = 0; d < dim; ++d) lo[d] = PETSC_MAX_REAL, hi[d] = -PETSC_MAX_REAL;
+  marked_.clear();
   for (PetscInt p = 0; p < nloc; ++p) {
+    const PetscReal hp = h[p * hstride];
+    hall = std::max(hall, hp);
+    if (!mark[p]) continue;
+    marked_.push_back(p);
     for (int d = 0; d < dim; ++d) lo[d] = std::min(lo[d], x[p * stride + d]), hi[d] = std::max(hi[d], x[p * stride + d]);
-    hsum += h[p * hstride];
+    hsum += hp;
   }
-  PetscReal w = nloc && hsum > 0 ? radius * hsum / nloc : 1;
+  const PetscInt nm = (PetscInt)marked_.size();
+  if (nm == 0) {
+    std::fill(keep, keep + nloc, (char)0);
+    return;
+  }
+  const PetscReal grow = radius * hall;
+  for (int d = 0; d < dim; ++d) lo[d] -= grow, hi[d] += grow;
+  PetscReal w = hsum > 0 ? radius * hsum / nm : 1;
   PetscInt nc[3] = {1, 1, 1};
   for (;;) {
     for (int d = 0; d < dim; ++d) nc[d] = (PetscInt)((hi[d] - lo[d]) / w) + 1;
@@ -290,15 +304,16 @@ void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride
     w *= 2;
   }
   const PetscInt ncell = nc[0] * nc[1] * nc[2];
-  ResizeDiscard(cell_, nloc);
-  AssignTight(hall_, ncell, (PetscReal)0);
+  auto cell_of = [&](const PetscReal *xp, PetscInt ci[3]) {
+    for (int d = 0; d < 3; ++d) ci[d] = d < dim ? std::clamp<PetscInt>((PetscInt)((xp[d] - lo[d]) / w), 0, nc[d] - 1) : 0;
+  };
   AssignTight(hmark_, ncell, (PetscReal)-1);
-  for (PetscInt p = 0; p < nloc; ++p) {
-    PetscInt c = 0;
-    for (int d = dim - 1; d >= 0; --d) c = c * nc[d] + std::min<PetscInt>(nc[d] - 1, (PetscInt)((x[p * stride + d] - lo[d]) / w));
-    cell_[p] = c;
-    hall_[c] = std::max(hall_[c], h[p * hstride]);
-    if (mark[p]) hmark_[c] = std::max(hmark_[c], h[p * hstride]);
+  for (PetscInt m = 0; m < nm; ++m) {
+    const PetscInt p = marked_[m];
+    PetscInt ci[3];
+    cell_of(x + p * stride, ci);
+    PetscReal &hm = hmark_[ci[0] + nc[0] * (ci[1] + nc[1] * ci[2])];
+    hm = std::max(hm, h[p * hstride]);
   }
   // sat_: the count of marked cells in [0, i) x [0, j) x [0, k), (nc + 1)^3 entries
   const PetscInt s0 = nc[0] + 1, s1 = nc[1] + 1;
@@ -309,34 +324,46 @@ void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride
       for (PetscInt i = 0; i < nc[0]; ++i)
         S(i + 1, j + 1, k + 1) = (hmark_[i + nc[0] * (j + nc[1] * k)] >= 0) + S(i, j + 1, k + 1) + S(i + 1, j, k + 1) + S(i + 1, j + 1, k) -
                                  S(i, j, k + 1) - S(i, j + 1, k) - S(i + 1, j, k) + S(i, j, k);
-  AssignTight(near_, ncell, (char)0);
-  // Two particles r apart lie at most ceil(r / w) cells apart along each axis.
-  auto span = [&](PetscReal hh, PetscInt c, PetscInt a[3], PetscInt b[3]) {
+  // Two particles r apart lie at most ceil(r / w) cells apart along each axis (clamping into the
+  // grid only brings them closer).
+  auto span = [&](PetscReal hh, const PetscInt ci[3], PetscInt a[3], PetscInt b[3]) {
     const PetscReal r = std::ceil(radius * hh / w);
-    const PetscInt ci[3] = {c % nc[0], (c / nc[0]) % nc[1], c / (nc[0] * nc[1])};
     for (int d = 0; d < 3; ++d) {
       const PetscInt rr = r < (PetscReal)nc[d] ? (PetscInt)r : nc[d];
       a[d] = std::max<PetscInt>(0, ci[d] - rr), b[d] = std::min<PetscInt>(nc[d] - 1, ci[d] + rr);
     }
   };
+  AssignTight(near_, ncell, (char)0);
   for (PetscInt c = 0; c < ncell; ++c) {
+    if (hmark_[c] < 0) continue;  // the cells within a marked particle's reach
+    const PetscInt ci[3] = {c % nc[0], (c / nc[0]) % nc[1], c / (nc[0] * nc[1])};
     PetscInt a[3], b[3];
-    if (hmark_[c] >= 0) {  // within a marked particle's reach
-      span(hmark_[c], c, a, b);
-      for (PetscInt k = a[2]; k <= b[2]; ++k)
-        for (PetscInt j = a[1]; j <= b[1]; ++j)
-          for (PetscInt i = a[0]; i <= b[0]; ++i) near_[i + nc[0] * (j + nc[1] * k)] = 1;
-    }
+    span(hmark_[c], ci, a, b);
+    for (PetscInt k = a[2]; k <= b[2]; ++k)
+      for (PetscInt j = a[1]; j <= b[1]; ++j)
+        for (PetscInt i = a[0]; i <= b[0]; ++i) near_[i + nc[0] * (j + nc[1] * k)] = 1;
   }
-  for (PetscInt c = 0; c < ncell; ++c) {
-    if (near_[c] || hall_[c] <= 0) continue;
-    PetscInt a[3], b[3];  // a marked cell within the reach of this cell's largest h
-    span(hall_[c], c, a, b);
+  // Each particle: in such a cell, or with a marked cell within its own reach.
+  for (PetscInt p = 0; p < nloc; ++p) {
+    const PetscReal *xp = x + p * stride;
+    bool inside = true;
+    for (int d = 0; d < dim; ++d) inside = inside && xp[d] >= lo[d] && xp[d] <= hi[d];
+    if (!inside) {
+      keep[p] = 0;
+      continue;
+    }
+    PetscInt ci[3];
+    cell_of(xp, ci);
+    if (near_[ci[0] + nc[0] * (ci[1] + nc[1] * ci[2])]) {
+      keep[p] = 1;
+      continue;
+    }
+    PetscInt a[3], b[3];
+    span(h[p * hstride], ci, a, b);
     const PetscInt n = S(b[0] + 1, b[1] + 1, b[2] + 1) - S(a[0], b[1] + 1, b[2] + 1) - S(b[0] + 1, a[1], b[2] + 1) - S(b[0] + 1, b[1] + 1, a[2]) +
                        S(a[0], a[1], b[2] + 1) + S(a[0], b[1] + 1, a[2]) + S(b[0] + 1, a[1], a[2]) - S(a[0], a[1], a[2]);
-    near_[c] = n > 0;
+    keep[p] = n > 0;
   }
-  for (PetscInt p = 0; p < nloc; ++p) keep[p] = near_[cell_[p]];
 }
 
 }  // namespace spmhd

@@ -87,21 +87,10 @@ PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
 }
 
 // The halo still covers every interaction when the halo width exceeds the largest support
-// plus twice the largest displacement since it was built (plus the excursion it was built for).
-PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite) {
+// plus twice the largest displacement since it was built (plus the excursion it was built for);
+// hmax_local and disp: this rank's largest h and displacement.
+PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite) {
   PetscFunctionBegin;
-  PetscReal disp = 0, xabs = 0;
-  for (PetscInt p = 0; p < lp_.nown; ++p) {
-    PetscReal d2 = 0;
-    for (int d = 0; d < 3; ++d) {
-      const PetscReal e = lp_.S[p * lay_.nvar + d] - (PetscReal)x_halo_[3 * p + d];
-      d2 += e * e;
-      xabs = std::max(xabs, std::fabs(lp_.S[p * lay_.nvar + d]));
-    }
-    disp = std::max(disp, d2);
-  }
-  // x_halo_ holds the positions to a relative 2^-24: the displacement is known to sqrt(3) |x| 2^-24
-  disp = std::sqrt(disp) + 2 * xabs * FLT_EPSILON;
   // The third entry: some owned state holds a non-finite value (*nonfinite on entry, this rank).
   PetscReal loc[3] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
@@ -246,13 +235,22 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nloc = nown + halo_.NumGhosts();
     ResizeDiscard(lp_.S, lp_.nloc * nvar);
     ResizeDiscard(lp_.q, lp_.nloc * kNq);  // the ghosts' rows come from their owners below (m and h first, whole after the EOS)
-    std::fill(lp_.q.begin(), lp_.q.begin() + nown * kNq, 0.0);
-    std::copy(u, u + nown * nvar, lp_.S.begin());
-    if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
-    PetscReal hmax = 0;
+    // One pass over the owned particles: state, the q row (h guess, and what an inactive particle
+    // shows its neighbours), and what the halo check needs (largest h, displacement since the
+    // halo was built, a non-finite state).
+    PetscReal hmax = 0, hmax_inactive = 0, disp2 = 0, xabs = 0;
+    PetscBool valid, nonfinite = PETSC_FALSE;
     for (PetscInt p = 0; p < nown; ++p) {
-      const PetscReal *a = &aux[p * lay_.naux];
-      lp_.Q(p, qM) = mass[p];
+      const PetscReal *a = &aux[p * lay_.naux], *up = u + p * nvar;
+      PetscReal *Sp = &lp_.S[p * nvar], *qp = &lp_.q[p * kNq];
+      bool fin = true;
+      for (PetscInt k = 0; k < nvar; ++k) {
+        Sp[k] = up[k];
+        fin = fin && std::isfinite(up[k]);
+      }
+      if (!fin) nonfinite = PETSC_TRUE;
+      for (int k = 0; k < kNq; ++k) qp[k] = 0;
+      qp[qM] = mass[p];
       // h guess of an evaluation: the last h carried to time t by d ln h/dt = div v/dim (Price 2012,
       // eq. 30 with drho/dt = -rho div v), to second order with the change of d ln h/dt since the
       // evaluation before, so Newton starts O(dt^3) from the root (1.40 Newton iterations per particle
@@ -260,28 +258,35 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       // (The second-order term only forward in time, from an evaluation at least dt1/2 before, and
       // at most as large as the first-order one: RK stages' rates change abruptly.)
       if (for_output) {
-        lp_.Q(p, qH) = a[aH];
+        qp[qH] = a[aH];
       } else if (!is_active(p)) {
         // inactive: the h and density of its last evaluation carried to t by d ln h/dt (as the h
         // guess, to first order), rho = rho_last (h_last/h)^dim, Omega and alpha_B as they were
         const PetscReal x1 = std::clamp((t_rhs_ - a[aTh]) * a[aDlnhDt], -0.2, 0.2);
-        lp_.Q(p, qH) = a[aH] * (1 + x1);
-        lp_.Q(p, qRho) = a[aRho] / IntPow(1 + x1, (int)par_.dim);
-        lp_.Q(p, qOmega) = a[aOmega];
-        lp_.Q(p, qAlphaB) = a[aAlphaB];
+        qp[qH] = a[aH] * (1 + x1);
+        qp[qRho] = a[aRho] / IntPow(1 + x1, (int)par_.dim);
+        qp[qOmega] = a[aOmega];
+        qp[qAlphaB] = a[aAlphaB];
+        hmax_inactive = std::max(hmax_inactive, qp[qH]);
       } else {
         const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
         const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
-        lp_.Q(p, qH) = a[aH] * (1 + std::clamp(x1 + std::clamp(x2, -std::fabs(x1), std::fabs(x1)), -0.2, 0.2));
+        qp[qH] = a[aH] * (1 + std::clamp(x1 + std::clamp(x2, -std::fabs(x1), std::fabs(x1)), -0.2, 0.2));
       }
-      lp_.Q(p, qFlag) = flag[p];
-      hmax = std::max(hmax, lp_.Q(p, qH));
+      qp[qFlag] = flag[p];
+      hmax = std::max(hmax, qp[qH]);
+      PetscReal d2 = 0;
+      for (int d = 0; d < 3; ++d) {
+        const PetscReal e = Sp[d] - (PetscReal)x_halo_[3 * p + d];
+        d2 += e * e;
+        xabs = std::max(xabs, std::fabs(Sp[d]));
+      }
+      disp2 = std::max(disp2, d2);
     }
-    PetscBool valid, nonfinite = PETSC_FALSE;
-    if (attempt == 0) {
-      for (PetscInt k = 0; k < nown * nvar && !nonfinite; ++k) nonfinite = std::isfinite(u[k]) ? PETSC_FALSE : PETSC_TRUE;
-    }
-    PetscCall(HaloValid(hmax, &valid, attempt == 0 ? &nonfinite : nullptr));
+    if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
+    // x_halo_ holds the positions to a relative 2^-24: the displacement is known to sqrt(3) |x| 2^-24
+    const PetscReal disp = std::sqrt(disp2) + 2 * xabs * FLT_EPSILON;
+    PetscCall(HaloValid(hmax, disp, &valid, attempt == 0 ? &nonfinite : nullptr));
     if (nonfinite) {
       // No neighbour search or density pass can take a non-finite state: the rates carry the
       // non-finite values on (the state guard stops the run after the step, naming the particle),
@@ -333,9 +338,14 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       ResizeTight(lp_.curlv, nown);
       for (PetscInt c = 0; c < lc_.nown; ++c) lp_.curlv[perm_[c]] = lc_.curlv[c];
     }
-    hmax = 0;
-    for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
-    PetscCall(HaloValid(hmax, &valid, nullptr));
+    if (compact) {  // only the active particles' h changed
+      hmax = hmax_inactive;
+      for (PetscInt c = 0; c < lc_.nown; ++c) hmax = std::max(hmax, lc_.Q(c, qH));
+    } else {
+      hmax = 0;
+      for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
+    }
+    PetscCall(HaloValid(hmax, disp, &valid, nullptr));
     if (valid) break;
     for (PetscInt p = 0; p < nown; ++p) {
       aux[p * lay_.naux + aH] = lp_.Q(p, qH);
@@ -345,15 +355,17 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   }
   // Equation of state and the viscosity parameter (every owned particle: an inactive one with the
   // density of its last evaluation and its predicted u), then the ghosts get the density results.
+  // Without MHD the signal speed is the sound speed (MhdSignalSpeeds, here in the same pass).
   for (PetscInt p = 0; p < nown; ++p) {
     const PetscReal uu = lay_.iu >= 0 ? lp_.S[p * nvar + lay_.iu] : 0;
-    EosPressure(par_, lp_.Q(p, qRho), uu, &lp_.Q(p, qP), &lp_.Q(p, qCs));
-    lp_.Q(p, qAlpha) = ViscosityAlpha(par_, lay_, &lp_.S[p * nvar], &aux[p * lay_.naux]);
+    PetscReal *qp = &lp_.q[p * kNq];
+    EosPressure(par_, qp[qRho], uu, &qp[qP], &qp[qCs]);
+    qp[qAlpha] = ViscosityAlpha(par_, lay_, &lp_.S[p * nvar], &aux[p * lay_.naux]);
+    if (!par_.mhd.on) qp[qVsig] = qp[qCs];
   }
   if (rs_.on) PetscCall(OhmicFillEta(par_, eta_fn_, eta_ctx_, lp_));
   if (par_.mhd.on) PetscCall(MagneticFieldLocal());
   else {
-    MhdSignalSpeeds(par_, lp_);
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
     PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));

@@ -97,7 +97,7 @@ class Rhs {
   void GatherActive(const std::vector<char> &active);
   void CopyActive(bool to_lp, bool fields = false);
   PetscErrorCode SyncGhostQ(const std::vector<char> *active);
-  PetscErrorCode HaloValid(PetscReal hmax_local, PetscBool *valid, PetscBool *nonfinite);
+  PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
   PetscErrorCode BuildNeighbours(const LocalParticles &L);
