@@ -55,7 +55,7 @@ PetscErrorCode BlockLeapfrog::Limit(const std::vector<PetscInt> &k, std::vector<
 // 1.6e-2 instead of 4.7e-3 (-nx 32, -sph_cfl 0.3, 2 ranks); started all in the finest bin, the
 // cold background climbs through every bin (1.11e6 particle evaluations instead of 7.8e5 at -sph_cfl 0.2,
 // the same energy error).
-PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
+PetscErrorCode BlockLeapfrog::StartBins(PetscReal t, PetscReal dt_max) {
   PetscFunctionBegin;
   PetscInt n, kfine = 0;
   PetscCall(m_.store.LocalSize(&n));
@@ -87,6 +87,22 @@ PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
   PetscCall(aux.Get(m_.store.swarm, fields::kAux));
   for (PetscInt p = 0; p < n; ++p) aux.data()[p * m_.lay.naux + aDtBin] = std::ldexp(dt_max, -(int)k[p]);
   PetscCall(aux.Restore());
+  if (m_.par.eos == Eos::Adiabatic && m_.par.ac_alpha > 0) {
+    // The first opening kick takes rates without the conduction, as every later one (it is
+    // exchanged at the end of each step: Rhs::UExchange): the start's rates again, with the bins
+    // and nothing exchanged yet.
+    std::vector<PetscReal> kb(2 * n, 0.0);
+    for (PetscInt p = 0; p < n; ++p) kb[2 * p] = (PetscReal)k[p];
+    const std::vector<char> all(n, 1);
+    SwarmFieldVec U, F;
+    PetscCall(U.Create(m_.store.swarm, fields::kState));
+    PetscCall(F.Create(m_.store.swarm, fields::kRate));
+    rhs_.SetStepBins(kb.data());
+    PetscCall(rhs_.ComputeActive(t, U, F, &all));
+    rhs_.SetStepBins(nullptr);
+    PetscCall(F.Destroy());
+    PetscCall(U.Destroy());
+  }
   PetscFunctionReturn(0);
 }
 
@@ -155,7 +171,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));
   PetscInt kmax_block = kmax;
   PetscInt64 tick = 0, nsub_block = 0;
-  std::vector<PetscReal> dtlim(n), need;
+  std::vector<PetscReal> dtlim(n), need, kb(2 * n);  // kb: Rhs::SetStepBins
   PetscLogDouble wall_line;
   PetscCall(PetscTime(&wall_line));
   while (tick < T) {
@@ -175,10 +191,14 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
           if (c < ix || c >= ix + 3) s[c] = h[c] + w * fp[c];
         active[p] = t0[p] + len[p] == tnext ? 1 : 0;
         nact += active[p];
+        kb[2 * p] = (PetscReal)k[p];
+        kb[2 * p + 1] = active[p] ? (PetscReal)len[p] * unit : 0.0;
         if (active[p]) ++per_bin_[k[p]];
       }
     }));
+    rhs_.SetStepBins(kb.data());
     PetscCall(rhs_.ComputeActive(t_block + (PetscReal)tnext * unit, U, F, &active));
+    rhs_.SetStepBins(nullptr);
     ++nsub_;
     nevals_ += nact;
     tick = tnext;
@@ -201,6 +221,15 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
         if (kn > k[p]) k[p] = kn;  // down at once
         else if (kn < k[p] && tick % (T >> (k[p] - 1)) == 0) --k[p];  // up one level where the coarser bin is synchronised
       }
+      // The conduction over the steps that end now (each pair's over its finer one's step), added
+      // to u (to the half-step state too of an inactive particle, from which its state is predicted).
+      const std::vector<PetscReal> &du = rhs_.UExchange();
+      if (!du.empty())
+        for (PetscInt p = 0; p < n; ++p) {
+          if (du[p] == 0) continue;
+          y[p * nv + lay.iu] += du[p];
+          if (!active[p]) yh[p * nv + lay.iu] += du[p];
+        }
     }));
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPIU_INT, MPI_MAX, m_.comm));
     PetscCheck(!bad, m_.comm, PETSC_ERR_FP, "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g", kTickBits,

@@ -22,6 +22,12 @@ PetscErrorCode Halo::Reset() {
 
 PetscErrorCode Halo::Unit(PetscInt k, MPI_Datatype *t) const {
   PetscFunctionBegin;
+  // One real: the basic type itself. PetscSF takes a contiguous type of one real for the same
+  // unit and would reuse its communication (which has no arithmetic) for ReduceSum's MPI_SUM.
+  if (k == 1) {
+    *t = MPIU_REAL;
+    PetscFunctionReturn(0);
+  }
   auto it = units_.find(k);
   if (it == units_.end()) {
     MPI_Datatype u;
@@ -174,6 +180,15 @@ PetscErrorCode Halo::ReduceMax(PetscInt *local) const {
   leaf_.assign(local, local + nown_ + nghost_);  // PetscSF reduces from leaves that are not its roots' array
   PetscCall(PetscSFReduceBegin(sf_, MPIU_INT, leaf_.data(), local, MPI_MAX));
   PetscCall(PetscSFReduceEnd(sf_, MPIU_INT, leaf_.data(), local, MPI_MAX));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Halo::ReduceSum(PetscReal *local) const {
+  PetscFunctionBegin;
+  AssignTight(leafr_, (size_t)(nown_ + nghost_), 0.0);
+  std::copy(local + nown_, local + nown_ + nghost_, leafr_.begin() + nown_);
+  PetscCall(PetscSFReduceBegin(sf_, MPIU_REAL, leafr_.data(), local, MPI_SUM));
+  PetscCall(PetscSFReduceEnd(sf_, MPIU_REAL, leafr_.data(), local, MPI_SUM));
   PetscFunctionReturn(0);
 }
 

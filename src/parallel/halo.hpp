@@ -30,6 +30,8 @@ class Halo {
   // The reverse, one integer per particle: each owned entry of `local` becomes the largest of
   // itself and its ghosts' entries (on every rank that holds one).
   PetscErrorCode ReduceMax(PetscInt *local) const;
+  // The same with sums of one real per particle: each owned entry gains its ghosts' entries.
+  PetscErrorCode ReduceSum(PetscReal *local) const;
   PetscInt NumOwned() const { return nown_; }
   PetscInt NumGhosts() const { return nghost_; }
   PetscReal Width() const { return width_; }
@@ -44,6 +46,7 @@ class Halo {
   std::vector<std::array<PetscReal, 3>> shift_;
   mutable std::map<PetscInt, MPI_Datatype> units_;
   mutable std::vector<PetscInt> leaf_;  // ReduceMax's copy of the leaves
+  mutable std::vector<PetscReal> leafr_;  // and ReduceSum's
 };
 
 }  // namespace spmhd

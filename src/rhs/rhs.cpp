@@ -141,6 +141,11 @@ void Rhs::GatherActive(const std::vector<char> &active) {
   }
   ResizeTight(lc_.q, lc_.nloc * kNq);
   CopyActive(false);
+  lc_.kb.clear();
+  if (!lp_.kb.empty()) {
+    ResizeTight(lc_.kb, 2 * (size_t)lc_.nloc);
+    for (PetscInt c = 0; c < lc_.nloc; ++c) lc_.kb[2 * c] = lp_.kb[2 * perm_[c]], lc_.kb[2 * c + 1] = lp_.kb[2 * perm_[c] + 1];
+  }
 }
 
 // q (and with fields: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
@@ -217,6 +222,9 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCheck(!compact || !ext_force_, comm_, PETSC_ERR_SUP, "individual time steps do not take the rates of a coupling code (SpmhdSetExternalForce)");
   }
   last_compact_ = compact;
+  // Individual time steps with conduction: the exchange between bins (ForcePass, uimp).
+  const bool cross = active && kb_owned_ && !for_output && par_.eos == Eos::Adiabatic && par_.ac_alpha > 0;
+  uimp_.clear();
   auto is_active = [&](PetscInt p) { return !compact || (*active)[p]; };
   SwarmField<PetscReal> auxf, massf;
   SwarmField<PetscInt> flagf;
@@ -305,6 +313,11 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     // The search and the density pass read the ghosts' m and h only; their whole rows come after the EOS.
     static_assert(qM == 0 && qH == 1, "m and h lead the rows of q");
     PetscCall(halo_.BcastColumns(kNq, qM, 2, lp_.q.data()));
+    if (cross) {  // the bins of every particle of the pass
+      ResizeTight(lp_.kb, 2 * (size_t)lp_.nloc);
+      std::copy_n(kb_owned_, 2 * nown, lp_.kb.begin());
+      PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
+    } else lp_.kb.clear();
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
     if (compact) GatherActive(*active);
     LocalParticles &L = compact ? lc_ : lp_;
@@ -417,7 +430,19 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     // the active set's rates, scattered to their particles below (the others keep theirs)
     if (compact) AssignTight(rates_c_, nact * nvar, 0.0);
     PetscReal *Lrates = compact ? rates_c_.data() : rates;
-    PetscCall(ForcePass(par_, lay_, nl_, L, Lrates, &fres, divB_last_.data(), dt_each_.data()));
+    std::vector<PetscReal> &uimpL = compact ? uimp_c_ : uimp_;
+    if (cross) AssignTight(uimpL, L.nloc, 0.0);
+    PetscCall(ForcePass(par_, lay_, nl_, L, Lrates, &fres, divB_last_.data(), dt_each_.data(), cross ? uimpL.data() : nullptr));
+    if (cross) {  // into the lp_ slots, the ghosts' to their owners
+      if (compact) {
+        AssignTight(uimp_, lp_.nloc, 0.0);
+        for (PetscInt c = 0; c < lc_.nloc; ++c) uimp_[perm_[c]] += uimp_c_[c];
+      }
+      PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+      PetscCall(halo_.ReduceSum(uimp_.data()));
+      PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+      uimp_.resize(nown);
+    }
     divB_valid_ = !compact && par_.mhd.on && par_.mhd.formulation == Formulation::B ? PETSC_TRUE : PETSC_FALSE;
     ViscosityRates(par_, lay_, L, Lrates);
     if (par_.mhd.on) PetscCall(MhdFormulation(par_).rates(par_, lay_, nl_, L, Lrates));

@@ -40,6 +40,13 @@ class Rhs {
   // Saitoh & Makino (2009) limiter over the pairs of the last evaluation: need_i >= k_j - gap and
   // need_j >= k_i - gap for each particle i it evaluated and each neighbour j (k, need: owned).
   PetscErrorCode NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, PetscReal *need_owned);
+  // Individual time steps: each owned particle's bin and the step it completes at the coming
+  // evaluation (0 when inactive), two reals each, read by ComputeActive (null: no bins). With the
+  // artificial conductivity, the evaluation then leaves it out of the rates and in UExchange()
+  // the change of u of each owned particle from the conduction over the steps that end now
+  // (ForcePass, uimp), which the caller adds to u at once.
+  void SetStepBins(const PetscReal *kb_owned) { kb_owned_ = kb_owned; }
+  const std::vector<PetscReal> &UExchange() const { return uimp_; }
   // The same with the halo first rebuilt from U (a caller's state that the halo may not cover).
   PetscErrorCode ComputeFresh(PetscReal t, Vec U, Vec F);
   // Density pass and field at U only (no rates; h guesses kept), for output and diagnostics.
@@ -122,6 +129,8 @@ class Rhs {
   LocalParticles lc_;
   std::vector<PetscInt> perm_;
   std::vector<PetscReal> rates_c_, dt_each_;
+  const PetscReal *kb_owned_ = nullptr;   // SetStepBins
+  std::vector<PetscReal> uimp_, uimp_c_;  // UExchange (lp_ slots, then owned), and the active set's
   ReachMask reach_;                       // which particles of lp_ the active set needs
   std::vector<char> act_mark_, act_keep_;
   bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)

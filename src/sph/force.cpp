@@ -33,7 +33,7 @@ inline PetscReal SubtractWeight(const MhdParams &mp, PetscReal P, PetscReal B2) 
 // rest), and the rates are formed from them once every pair is done.
 template <class K, bool MHD, bool INDUCTION>
 PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                          PetscReal *rates, ForceResult *res, PetscReal *divBout, PetscReal *dt_each) {
+                          PetscReal *rates, ForceResult *res, PetscReal *divBout, PetscReal *dt_each, PetscReal *uimp) {
   PetscFunctionBegin;
   const int dim = (int)par.dim;
   const PetscReal sigma = K::sigma(dim), R2 = K::radius * K::radius;
@@ -99,6 +99,14 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   const PetscReal *S = lp.S.data(), *Q = lp.q.data(), *Bl = MHD ? lp.BBase() : nullptr;
   const PetscInt Bst = lp.BStride();
   const PetscReal *pfa = pf.data();
+  // Individual time steps (uimp): the conduction is an exchange over the finer one's step of the
+  // pair, taken at its end by both (below); kb: each particle's bin and the step it has just
+  // completed (pk, pw, po: j's, and whether j is owned).
+  const bool cross = uimp != nullptr && heat_u;
+  const PetscReal w_rate_c = cross ? 0.0 : 1.0;  // the conduction as a rate (global steps) or exchanged
+  const PetscReal *kb = cross ? lp.kb.data() : nullptr;
+  std::vector<PetscReal> oCv = TightArray<PetscReal>((size_t)cap);  // C of each pair (below)
+  PetscReal *oC = oCv.data();
   for (PetscInt i = 0; i < nown; ++i) {
     const bool to_i = lp.Q(i, qFlag) == 0;  // boundary particles get no rates but act on others
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
@@ -174,8 +182,9 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       // Artificial conductivity (Price 2008): du_i/dt += sum_j m_j alpha_u v_sig,u (u_i - u_j) Fbar/rhobar
       const PetscReal vsigu = std::sqrt(std::fabs(Pi - Pj) * 2.0 / (rhoi + rhoj));
       const PetscReal C = w_cond * vsigu * (ui - pu[k]) * 0.5 * (Fwi * rhoOi + Fwj * rhoOj);
-      sdu += mj * C;
-      duj -= mi * C;
+      sdu += w_rate_c * mj * C;
+      duj -= w_rate_c * mi * C;
+      oC[k] = C;
       if constexpr (MHD) {
         const PetscReal Bj[3] = {Bl[jb], Bl[jb + 1], Bl[jb + 2]};
         const PetscReal B2j = Bj[0] * Bj[0] + Bj[1] * Bj[1] + Bj[2] * Bj[2];
@@ -234,7 +243,24 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       oa0[k] = aj[0], oa1[k] = aj[1], oa2[k] = aj[2];
       odu[k] = duj;
     }
-    // Scatter: j's shares into its rate slots and Acc (owned, receiving j only).
+    // Scatter: j's shares into its rate slots and Acc (owned, receiving j only), and its exchange.
+    if (cross) {
+      // Individual steps: m_i du_i = -m_j du_j = m_i m_j C dt_f, the change over the step dt_f of
+      // the finer one of the pair, taken at its end (of the same bin: the longer of their steps,
+      // which differ where the limiter woke one of them): i's unless j is a finer ghost (whose
+      // rank takes both), j's when j is owned or coarser (a ghost of the same bin takes its own).
+      const PetscReal ki = kb[2 * i], wi = kb[2 * i + 1];
+      PetscReal simp = 0;
+      for (PetscInt k = 0; k < n; ++k) {
+        const PetscInt j = J[k];
+        const PetscReal kj = kb[2 * j], wj = kb[2 * j + 1], mj = Q[(size_t)j * kNq + qM];
+        const PetscReal wf = kj < ki ? wi : (kj > ki ? wj : std::max(wi, wj));
+        const bool owned = j < nown;
+        if (owned || kj <= ki) simp += wf * mj * oC[k];
+        if ((owned || kj < ki) && Q[(size_t)j * kNq + qFlag] == 0) uimp[j] -= wf * mi * oC[k];
+      }
+      if (to_i) uimp[i] += simp;
+    }
     for (PetscInt k = 0; k < n; ++k) {
       const PetscInt j = J[k];
       if (j >= nown || Q[(size_t)j * kNq + qFlag] != 0) continue;
@@ -346,14 +372,14 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
 }  // namespace
 
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                         PetscReal *rates, ForceResult *res, PetscReal *divB, PetscReal *dt_each) {
+                         PetscReal *rates, ForceResult *res, PetscReal *divB, PetscReal *dt_each, PetscReal *uimp) {
   PetscFunctionBegin;
   if (par.mhd.on && par.mhd.formulation == Formulation::B) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res, divB, dt_each); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res, divB, dt_each, uimp); }));
   } else if (par.mhd.on) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res, nullptr, dt_each); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res, nullptr, dt_each, uimp); }));
   } else {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res, nullptr, dt_each); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res, nullptr, dt_each, uimp); }));
   }
   PetscFunctionReturn(0);
 }

@@ -18,7 +18,12 @@ struct ForceResult {
 // divB (nown, may be null): div B_i of the induction equation (-mhd_formulation b only), kept
 // for the diagnostics of the evaluation. dt_each (nown, may be null): each particle's own
 // min(cfl h_i / v_sig,i, cforce sqrt(h_i / |a_i|)) (individual time steps).
+// uimp (nloc, may be null; individual time steps, lp.kb set): the artificial conductivity leaves
+// the rates and is added here as the change of u over the step of the finer particle of each
+// pair, for both (ghosts' entries to be summed into their owners'): the exchange is then equal
+// and opposite, m_i du_i = -m_j du_j, which rates kicked over two different steps are not.
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                         PetscReal *rates, ForceResult *res, PetscReal *divB = nullptr, PetscReal *dt_each = nullptr);
+                         PetscReal *rates, ForceResult *res, PetscReal *divB = nullptr, PetscReal *dt_each = nullptr,
+                         PetscReal *uimp = nullptr);
 
 }  // namespace spmhd

@@ -25,6 +25,7 @@ struct LocalParticles {
   PetscInt iBS = -1;            // >= 0: B_i is the state slot S[i * nvar + iBS] (direct B), and B stays empty
   std::vector<PetscReal> psi;   // nloc cleaning field psi in physical units (MHD with cleaning)
   std::vector<PetscReal> prate; // nown * 4 ideal rates of the potential slots (A' and div A, or alpha', beta')
+  std::vector<PetscReal> kb;    // nloc * 2 individual time steps: the bin k and the step just completed (0: inactive)
   PetscReal ch = 0;             // cleaning wave speed of this evaluation
   PetscReal sigma_clean = 0;    // psi decay constant: tau = h/(sigma_clean c_h)
   const PetscReal *BBase() const { return iBS >= 0 ? S.data() + iBS : B.data(); }

@@ -177,7 +177,7 @@ PetscErrorCode Stepper::Start() {
   PetscCall(U.Destroy());
   PetscCall(CollectStageLimit());
   if (blk_) {
-    PetscCall(blk_->StartBins(DtMax()));
+    PetscCall(blk_->StartBins(time_, DtMax()));
     dt_next_ = DtMax();
     rhs_.SetStepHint(blk_->FinestStep());
   }
