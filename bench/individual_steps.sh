@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Individual against global time steps (issue 14) on the 3D Sedov-Taylor blast, options/sedov.opts
-# (individual steps at -sph_cfl 0.2, as shipped) against the same file with the global step
-# (-ts_leapfrog_individual 0 -sph_cfl 0.3, where its energy error matches), at N ~ 1e5 and 5e5,
+# (individual steps, as shipped) against the same file with the global step
+# (-ts_leapfrog_individual 0; both at -sph_cfl 0.3), at N ~ 1e5 and 5e5,
 # 2 ranks, to t = 0.05. Per run: particle-RHS evaluations, wall time of the time loop (the run
 # summary's), the shock radius (peak of the binned density, parabola through the peak bin) against
 # the exact r_s = 0.34747, the L1 of the binned density against the exact profile (100 bins to
@@ -16,7 +16,7 @@ RS=$(awk 'BEGIN{printf "%.10f", exp(log(0.05^2 / 0.49359015) / 5)}')
 printf "%-8s %-11s %-9s %-12s %-9s %-9s %-9s %-9s %-8s\n" N steps substeps "particle-RHS" "wall s" "r_s err" L1 "|dE|/E" "MiB/rank"
 for nx in $NXS; do
   for mode in global individual; do
-    extra=""; [ $mode = global ] && extra="-ts_leapfrog_individual 0 -sph_cfl 0.3"
+    extra=""; [ $mode = global ] && extra="-ts_leapfrog_individual 0"
     d=$W/$mode$nx
     /usr/bin/time -f "%M" -o $W/mem mpiexec --allow-run-as-root --oversubscribe -n $NP "$B/bin/spmhd" -options_file "$here/options/sedov.opts" \
       -nx $nx $extra -output_dir $d > $W/log 2>&1 || { tail -5 $W/log; exit 1; }

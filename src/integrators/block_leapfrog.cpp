@@ -55,7 +55,7 @@ PetscErrorCode BlockLeapfrog::Limit(const std::vector<PetscInt> &k, std::vector<
 // 1.6e-2 instead of 4.7e-3 (-nx 32, -sph_cfl 0.3, 2 ranks); started all in the finest bin, the
 // cold background climbs through every bin (1.11e6 particle evaluations instead of 7.8e5 at -sph_cfl 0.2,
 // the same energy error).
-PetscErrorCode BlockLeapfrog::StartBins(PetscReal t, PetscReal dt_max) {
+PetscErrorCode BlockLeapfrog::StartBins(PetscReal dt_max) {
   PetscFunctionBegin;
   PetscInt n, kfine = 0;
   PetscCall(m_.store.LocalSize(&n));
@@ -87,22 +87,22 @@ PetscErrorCode BlockLeapfrog::StartBins(PetscReal t, PetscReal dt_max) {
   PetscCall(aux.Get(m_.store.swarm, fields::kAux));
   for (PetscInt p = 0; p < n; ++p) aux.data()[p * m_.lay.naux + aDtBin] = std::ldexp(dt_max, -(int)k[p]);
   PetscCall(aux.Restore());
-  if (m_.par.eos == Eos::Adiabatic && m_.par.ac_alpha > 0) {
-    // The first opening kick takes rates without the conduction, as every later one (it is
-    // exchanged at the end of each step: Rhs::UExchange): the start's rates again, with the bins
-    // and nothing exchanged yet.
-    std::vector<PetscReal> kb(2 * n, 0.0);
-    for (PetscInt p = 0; p < n; ++p) kb[2 * p] = (PetscReal)k[p];
-    const std::vector<char> all(n, 1);
-    SwarmFieldVec U, F;
-    PetscCall(U.Create(m_.store.swarm, fields::kState));
-    PetscCall(F.Create(m_.store.swarm, fields::kRate));
-    rhs_.SetStepBins(kb.data());
-    PetscCall(rhs_.ComputeActive(t, U, F, &all));
-    rhs_.SetStepBins(nullptr);
-    PetscCall(F.Destroy());
-    PetscCall(U.Destroy());
-  }
+  PetscFunctionReturn(0);
+}
+
+// The first evaluation of a run: every particle active, all in one bin with no step completed, so
+// that the conduction stays out of the rates of the first opening kick as of every later one
+// (Rhs::UExchange) and nothing is exchanged yet.
+PetscErrorCode BlockLeapfrog::FirstRates(PetscReal t, Vec U, Vec F) {
+  PetscFunctionBegin;
+  PetscInt n;
+  PetscCall(m_.store.LocalSize(&n));
+  const std::vector<PetscReal> kb(2 * n, 0.0);
+  const std::vector<char> all(n, 1);
+  rhs_.SetStepBins(kb.data());
+  PetscErrorCode ierr = rhs_.ComputeActive(t, U, F, &all);
+  rhs_.SetStepBins(nullptr);
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 

@@ -30,7 +30,9 @@ class BlockLeapfrog {
   BlockLeapfrog(Model &m, Rhs &rhs, PetscBool limiter) : m_(m), rhs_(rhs), limiter_(limiter) {}
   // After the first evaluation of the run: each particle in the finest bin of itself and its
   // neighbours (then the limiter), stored as its step in aux[aDtBin].
-  PetscErrorCode StartBins(PetscReal t, PetscReal dt_max);
+  PetscErrorCode StartBins(PetscReal dt_max);
+  // F(U) at the start of a run (before StartBins), in the form every later evaluation has.
+  PetscErrorCode FirstRates(PetscReal t, Vec U, Vec F);
   // After a restart from an individual-step snapshot: the finest step of the bins in aux[aDtBin]
   // (or of the limits in aux[aDtLim], which global-step runs of earlier versions wrote; a
   // global-step snapshot now has no bin slots, and the run starts afresh, Stepper::Resume).

@@ -172,12 +172,13 @@ PetscErrorCode Stepper::Start() {
   PetscCall(U.Create(store_.swarm, fields::kState));
   PetscCall(Rv.Create(store_.swarm, fields::kRate));
   rhs_.ResetStageLimit();
-  PetscCall(rhs_.Compute(time_, U, Rv));
+  if (blk_) PetscCall(blk_->FirstRates(time_, U, Rv));
+  else PetscCall(rhs_.Compute(time_, U, Rv));
   PetscCall(Rv.Destroy());
   PetscCall(U.Destroy());
   PetscCall(CollectStageLimit());
   if (blk_) {
-    PetscCall(blk_->StartBins(time_, DtMax()));
+    PetscCall(blk_->StartBins(DtMax()));
     dt_next_ = DtMax();
     rhs_.SetStepHint(blk_->FinestStep());
   }

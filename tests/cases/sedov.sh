@@ -1,32 +1,32 @@
 #!/usr/bin/env bash
 # Sedov-Taylor blast against the exact solution (ctest case.sedov): sedov.sh BUILD_DIR.
 # options/sedov.opts as shipped (3D -setup sedov, E = 1, rho0 = 1, gamma 5/3, P0 = 1e-5, fcc
-# lattice, individual time steps at -sph_cfl 0.2) to t = 0.05 at -nx 16 and 32 (5 324 and 48 668
-# particles) on 2 ranks, beside the same file with the global step (-ts_leapfrog_individual 0
-# -sph_cfl 0.3, the file before individual steps). Exact shock radius r_s = (E t^2 / (alpha rho0))^(1/5)
-# = 0.347468 (alpha = 0.493590). From the radial density profile (spmhd-render --profile r, 100
-# bins of width 0.005 to r = 0.5) and the exact one at the same bin centres (-reference sedov):
+# lattice, individual time steps at -sph_cfl 0.3) to t = 0.05 at -nx 16 and 32 (5 324 and 48 668
+# particles) on 2 ranks, beside the same file with the global step (-ts_leapfrog_individual 0).
+# Exact shock radius r_s = (E t^2 / (alpha rho0))^(1/5) = 0.347468 (alpha = 0.493590). From the
+# radial density profile (spmhd-render --profile r, 100 bins of width 0.005 to r = 0.5) and the
+# exact one at the same bin centres (-reference sedov):
 #  - shock radius = radius of the peak of the binned density, refined by the parabola through the
-#    peak bin and its neighbours: individual steps +1.33% (nx 16), -0.61% (nx 32); global +1.33%,
+#    peak bin and its neighbours: individual steps +1.34% (nx 16), -0.52% (nx 32); global +1.33%,
 #    -0.64%; asserted within 2% for both runs at both resolutions;
 #  - L1 = mean of |rho_SPH - rho_exact| over the bins that hold particles (the evacuated interior
-#    leaves empty bins on the lattice's shells): individual 0.2644 (nx 16), 0.1901 (nx 32); global
+#    leaves empty bins on the lattice's shells): individual 0.2646 (nx 16), 0.1911 (nx 32); global
 #    0.2642, 0.1884; asserted to decrease with nx, below 0.21 at nx 32, and for individual steps at
 #    most 1.1 times the global-step run's at each nx (the peak density, 1.33 and 1.88 against the
 #    exact 4, dominates it);
-#  - total energy error |E(t) - E(0)| / E(0): individual 1.1e-3 (nx 16), 1.7e-3 (nx 32); global
-#    1.7e-3, 2.1e-3 (made in the first steps of the blast); asserted below 2e-3 (individual) and
-#    3e-3 (global);
+#  - total energy error |E(t) - E(0)| / E(0): individual 1.0e-3 (nx 16), 3.3e-5 (nx 32; the
+#    conduction is exchanged pairwise, Rhs::UExchange); global 1.7e-3, 2.1e-3 (made in the first
+#    steps of the blast); asserted below 2e-3 (individual) and 3e-3 (global);
 #  - momentum |sum m v| / sum m |v| at t = 0.05: 2e-16 (individual; the blast is symmetric, so
 #    the kicks at different times leave it at round-off); asserted below 1e-4;
-#  - particle evaluations: individual 7.83e5 against 2.87e6 for the global step at nx 32;
+#  - particle evaluations: individual 5.65e5 against 2.87e6 for the global step at nx 32;
 #    asserted at least 3 times fewer;
 #  - without the Saitoh & Makino limiter (-ts_leapfrog_limiter 0, nx 32) the shock runs into
-#    particles still on steps of up to a whole block: the total energy changes by 0.18 (1.7e-3
-#    with it), the L1 is 0.233 (0.190 with it, 1.23 times) and the radius comes out 1.7% long
-#    (-0.6% with it); asserted: energy error above 5e-2 and L1 at least 1.15 times the limited
+#    particles still on steps of up to a whole block: the total energy changes by 0.23 (3.3e-5
+#    with it), the L1 is 0.250 (0.191 with it, 1.31 times) and the radius comes out 3.0% long
+#    (-0.5% with it); asserted: energy error above 5e-2 and L1 at least 1.15 times the limited
 #    run's. (The limiter and the start bins count the neighbours inside the kernel support, so
-#    neither depends on -sph_skin: the same run at skin 0.03 and 0.1 agrees to the last digit.)
+#    neither depends on -sph_skin.)
 # The exact profile written by -reference sedov is checked too: outermost bin with rho > rho0 at r_s
 # (to a bin of 5e-6), and in a profile of 1e5 bins ending at r_s the last bin (lambda = 1 - 5e-6) has the
 # strong-shock density 4 rho0 ((gamma+1)/(gamma-1)) to 1e-3 (measured 2.4e-4).
@@ -40,7 +40,7 @@ declare -A L1
 for nx in 16 32; do
   for mode in ind glob; do
     d=$W/$mode$nx
-    if [ $mode = ind ]; then extra=""; else extra="-ts_leapfrog_individual 0 -sph_cfl 0.3"; fi
+    if [ $mode = ind ]; then extra=""; else extra="-ts_leapfrog_individual 0"; fi
     run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx $nx $extra -output_dir $d
     if [ $mode = ind ]; then nev=$(sed -n 's/.* blocks, \([0-9]*\) particle evaluations.*/\1/p' $W/log)
     else nev=$(awk -v n=$(sed -n 's/.*setup sedov, \([0-9]*\) particles.*/\1/p' $W/log) '/^run summary/{print $5*n}' $W/log); fi
