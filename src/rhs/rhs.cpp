@@ -432,7 +432,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscReal *Lrates = compact ? rates_c_.data() : rates;
     std::vector<PetscReal> &uimpL = compact ? uimp_c_ : uimp_;
     if (cross) AssignTight(uimpL, L.nloc, 0.0);
-    PetscCall(ForcePass(par_, lay_, nl_, L, Lrates, &fres, divB_last_.data(), dt_each_.data(), cross ? uimpL.data() : nullptr));
+    PetscCall(ForcePass(par_, lay_, nl_, L, Lrates, &fres, divB_last_.data(), dt_each_.data(), cross ? uimpL.data() : nullptr,
+                        kb_owned_ ? &support_ : nullptr));
     if (cross) {  // into the lp_ slots, the ghosts' to their owners
       if (compact) {
         AssignTight(uimp_, lp_.nloc, 0.0);
@@ -627,31 +628,21 @@ PetscErrorCode Rhs::NeighbourBinBound(const PetscReal *k_owned, PetscReal gap, P
   PetscCall(halo_.Bcast(1, k.data(), -1));
   const LocalParticles &L = last_compact_ ? lc_ : lp_;
   auto full = [&](PetscInt c) { return last_compact_ ? perm_[c] : c; };
-  // x, y, z, h and the bounds k - gap of L's particles in one row each, and their needs, in L's
-  // order: the pair loop reads one row per neighbour.
-  ResizeTight(bin_xh_, 4 * (size_t)L.nloc);
+  PetscCheck((PetscInt)support_.begin.size() == L.nown + 1, comm_, PETSC_ERR_ORDER, "NeighbourBinBound needs the pairs of an evaluation with step bins (Rhs::SetStepBins)");
+  // The bounds k - gap of L's particles and their needs, in L's order, over the pairs within the
+  // kernel support that the force pass visited (each once: both sides here).
   ResizeTight(bin_kc_, L.nloc);
   AssignTight(bin_needc_, L.nloc, (PetscInt)-1);
-  for (PetscInt c = 0; c < L.nloc; ++c) {
-    const PetscReal *x = L.X(c);
-    for (int d = 0; d < 3; ++d) bin_xh_[4 * c + d] = d < par_.dim ? x[d] : 0.0;
-    bin_xh_[4 * c + 3] = L.Q(c, qH);
-    bin_kc_[c] = (PetscInt)(k[full(c)] - gap);
-  }
-  const PetscInt *kc = bin_kc_.data();
-  const PetscReal *xh = bin_xh_.data();
+  for (PetscInt c = 0; c < L.nloc; ++c) bin_kc_[c] = (PetscInt)(k[full(c)] - gap);
+  const PetscInt *kc = bin_kc_.data(), *J = support_.j.data(), *Jb = support_.begin.data();
   PetscInt *nc = bin_needc_.data();
-  const PetscReal R2 = kernels::Radius(par_.kernel) * kernels::Radius(par_.kernel);
   for (PetscInt c = 0; c < L.nown; ++c) {
-    const PetscReal *xi = xh + 4 * c;
     PetscInt need_i = nc[c];
-    nl_.ForEach(c, [&](PetscInt j) {
-      const PetscReal *xj = xh + 4 * j, hij = std::max(xi[3], xj[3]);
-      const PetscReal ex = xi[0] - xj[0], ey = xi[1] - xj[1], ez = xi[2] - xj[2];
-      if (ex * ex + ey * ey + ez * ez >= R2 * hij * hij) return;
+    for (PetscInt e = Jb[c]; e < Jb[c + 1]; ++e) {
+      const PetscInt j = J[e];
       need_i = std::max(need_i, kc[j]);
       nc[j] = std::max(nc[j], kc[c]);
-    });
+    }
     nc[c] = std::max(nc[c], need_i);
   }
   for (PetscInt c = 0; c < L.nloc; ++c) need[full(c)] = std::max(need[full(c)], nc[c]);

@@ -15,6 +15,7 @@
 #include "neighbours/neighbour_list.hpp"
 #include "parallel/halo.hpp"
 #include "resistivity/ohmic.hpp"
+#include "sph/force.hpp"
 #include "sph/local.hpp"
 
 namespace spmhd {
@@ -130,13 +131,13 @@ class Rhs {
   std::vector<PetscInt> perm_;
   std::vector<PetscReal> rates_c_, dt_each_;
   const PetscReal *kb_owned_ = nullptr;   // SetStepBins
+  SupportPairs support_;                  // the last force pass's pairs (with step bins: NeighbourBinBound)
   std::vector<PetscReal> uimp_, uimp_c_;  // UExchange (lp_ slots, then owned), and the active set's
   ReachMask reach_;                       // which particles of lp_ the active set needs
   std::vector<char> act_mark_, act_keep_;
   bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)
   std::vector<PetscReal> bin_k_;   // NeighbourBinBound's bins of owned + ghosts
   std::vector<PetscInt> bin_need_; // and their bounds
-  std::vector<PetscReal> bin_xh_;      // x, y, z, h of the last pass's particles (rows of 4)
   std::vector<PetscInt> bin_kc_, bin_needc_;  // their k - gap and bounds, in its order
   std::vector<float> x_halo_;            // owned positions when the halo was built (single precision: a drift test only)
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;

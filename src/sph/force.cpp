@@ -33,7 +33,8 @@ inline PetscReal SubtractWeight(const MhdParams &mp, PetscReal P, PetscReal B2) 
 // rest), and the rates are formed from them once every pair is done.
 template <class K, bool MHD, bool INDUCTION>
 PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                          PetscReal *rates, ForceResult *res, PetscReal *divBout, PetscReal *dt_each, PetscReal *uimp) {
+                          PetscReal *rates, ForceResult *res, PetscReal *divBout, PetscReal *dt_each, PetscReal *uimp,
+                          SupportPairs *pairs) {
   PetscFunctionBegin;
   const int dim = (int)par.dim;
   const PetscReal sigma = K::sigma(dim), R2 = K::radius * K::radius;
@@ -107,6 +108,10 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   const PetscReal *kb = cross ? lp.kb.data() : nullptr;
   std::vector<PetscReal> oCv = TightArray<PetscReal>((size_t)cap);  // C of each pair (below)
   PetscReal *oC = oCv.data();
+  if (pairs) {
+    pairs->begin.assign(nown + 1, 0);
+    pairs->j.clear();
+  }
   for (PetscInt i = 0; i < nown; ++i) {
     const bool to_i = lp.Q(i, qFlag) == 0;  // boundary particles get no rates but act on others
     const PetscReal *xi = lp.X(i), *vi = xi + 3;
@@ -135,6 +140,10 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       if (alphaB_j) paB[n] = Q[(size_t)j * kNq + qAlphaB];
       n += (to_i || to_j) && (r2 < r2i || r2 < R2 * hj * hj) && r2 > 0;
     });
+    if (pairs) {
+      pairs->j.insert(pairs->j.end(), pj.begin(), pj.begin() + n);
+      pairs->begin[i + 1] = (PetscInt)pairs->j.size();
+    }
     // i's share of the pairs visited from i
     PetscReal sa0 = 0, sa1 = 0, sa2 = 0, sdu = 0, svsig = vfi, sdB0 = 0, sdB1 = 0, sdB2 = 0;
     PetscReal sres0 = 0, sres1 = 0, sres2 = 0, sg0 = 0, sg1 = 0, sg2 = 0, sdivB = 0, ssdiv = 0;
@@ -372,14 +381,15 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
 }  // namespace
 
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
-                         PetscReal *rates, ForceResult *res, PetscReal *divB, PetscReal *dt_each, PetscReal *uimp) {
+                         PetscReal *rates, ForceResult *res, PetscReal *divB, PetscReal *dt_each, PetscReal *uimp,
+                         SupportPairs *pairs) {
   PetscFunctionBegin;
   if (par.mhd.on && par.mhd.formulation == Formulation::B) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res, divB, dt_each, uimp); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, true>(par, lay, nl, lp, rates, res, divB, dt_each, uimp, pairs); }));
   } else if (par.mhd.on) {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res, nullptr, dt_each, uimp); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), true, false>(par, lay, nl, lp, rates, res, nullptr, dt_each, uimp, pairs); }));
   } else {
-    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res, nullptr, dt_each, uimp); }));
+    PetscCall(kernels::Dispatch(par.kernel, [&](auto k) { return ForcePassT<decltype(k), false, false>(par, lay, nl, lp, rates, res, nullptr, dt_each, uimp, pairs); }));
   }
   PetscFunctionReturn(0);
 }

@@ -5,9 +5,17 @@
 // du_i/dt += sum_j m_j alpha_u v_sig^u (u_i - u_j) (F_i/(Omega_i rho_i) + F_j/(Omega_j rho_j))/2 with
 // v_sig^u = sqrt(|P_i - P_j| / rho_ij) (Price 2008, J. Comput. Phys. 227, 10040).
 #pragma once
+#include <vector>
+
 #include "sph/local.hpp"
 
 namespace spmhd {
+
+// The pairs within the kernel support (r_ij < R max(h_i, h_j)) that a force pass visited, each
+// once: for owned particle i, j[begin[i] .. begin[i + 1]) (the time-step limiter's pairs).
+struct SupportPairs {
+  std::vector<PetscInt> begin, j;
+};
 
 struct ForceResult {
   PetscReal dt_courant = PETSC_MAX_REAL;  // min_i cfl h_i / v_sig,i
@@ -24,6 +32,6 @@ struct ForceResult {
 // and opposite, m_i du_i = -m_j du_j, which rates kicked over two different steps are not.
 PetscErrorCode ForcePass(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp,
                          PetscReal *rates, ForceResult *res, PetscReal *divB = nullptr, PetscReal *dt_each = nullptr,
-                         PetscReal *uimp = nullptr);
+                         PetscReal *uimp = nullptr, SupportPairs *pairs = nullptr);
 
 }  // namespace spmhd
