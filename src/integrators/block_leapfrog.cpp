@@ -100,7 +100,7 @@ PetscErrorCode BlockLeapfrog::FirstRates(PetscReal t, Vec U, Vec F) {
   const std::vector<PetscReal> kb(2 * n, 0.0);
   const std::vector<char> all(n, 1);
   rhs_.SetStepBins(kb.data());
-  PetscErrorCode ierr = rhs_.ComputeActive(t, U, F, &all);
+  const PetscErrorCode ierr = rhs_.ComputeActive(t, U, F, &all);
   rhs_.SetStepBins(nullptr);
   PetscCall(ierr);
   PetscFunctionReturn(0);
@@ -197,8 +197,9 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
       }
     }));
     rhs_.SetStepBins(kb.data());
-    PetscCall(rhs_.ComputeActive(t_block + (PetscReal)tnext * unit, U, F, &active));
-    rhs_.SetStepBins(nullptr);
+    const PetscErrorCode ierr = rhs_.ComputeActive(t_block + (PetscReal)tnext * unit, U, F, &active);
+    rhs_.SetStepBins(nullptr);  // (kb is this block's)
+    PetscCall(ierr);
     ++nsub_;
     nevals_ += nact;
     tick = tnext;

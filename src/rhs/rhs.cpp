@@ -222,9 +222,11 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCheck(!compact || !ext_force_, comm_, PETSC_ERR_SUP, "individual time steps do not take the rates of a coupling code (SpmhdSetExternalForce)");
   }
   last_compact_ = compact;
-  // Individual time steps with conduction: the exchange between bins (ForcePass, uimp).
+  // Individual time steps with conduction: its exchange (ForcePass, uimp). The limiter's pairs
+  // are those of this pass, if it has a force pass with step bins.
   const bool cross = active && kb_owned_ && !for_output && par_.eos == Eos::Adiabatic && par_.ac_alpha > 0;
   uimp_.clear();
+  support_.begin.clear();
   auto is_active = [&](PetscInt p) { return !compact || (*active)[p]; };
   SwarmField<PetscReal> auxf, massf;
   SwarmField<PetscInt> flagf;

@@ -100,9 +100,9 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   const PetscReal *S = lp.S.data(), *Q = lp.q.data(), *Bl = MHD ? lp.BBase() : nullptr;
   const PetscInt Bst = lp.BStride();
   const PetscReal *pfa = pf.data();
-  // Individual time steps (uimp): the conduction is an exchange over the finer one's step of the
-  // pair, taken at its end by both (below); kb: each particle's bin and the step it has just
-  // completed (pk, pw, po: j's, and whether j is owned).
+  // Individual time steps (uimp): the conduction is an exchange over the step of the finer
+  // particle of the pair, taken at its end by both (after the pair loop, from each pair's C);
+  // kb: each particle's bin and the step it has just completed.
   const bool cross = uimp != nullptr && heat_u;
   const PetscReal w_rate_c = cross ? 0.0 : 1.0;  // the conduction as a rate (global steps) or exchanged
   const PetscReal *kb = cross ? lp.kb.data() : nullptr;
