@@ -175,20 +175,26 @@ PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscRea
   PetscFunctionReturn(0);
 }
 
+// The ghosts' entries of local into their owners' by op (leaf: a copy of local, as PetscSF reduces
+// from leaves that are not its roots' array).
+template <class T>
+PetscErrorCode Halo::ReduceGhosts(T *local, std::vector<T> &leaf, MPI_Datatype type, MPI_Op op) const {
+  PetscFunctionBegin;
+  leaf.assign(local, local + nown_ + nghost_);
+  PetscCall(PetscSFReduceBegin(sf_, type, leaf.data(), local, op));
+  PetscCall(PetscSFReduceEnd(sf_, type, leaf.data(), local, op));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Halo::ReduceMax(PetscInt *local) const {
   PetscFunctionBegin;
-  leaf_.assign(local, local + nown_ + nghost_);  // PetscSF reduces from leaves that are not its roots' array
-  PetscCall(PetscSFReduceBegin(sf_, MPIU_INT, leaf_.data(), local, MPI_MAX));
-  PetscCall(PetscSFReduceEnd(sf_, MPIU_INT, leaf_.data(), local, MPI_MAX));
+  PetscCall(ReduceGhosts(local, leaf_, MPIU_INT, MPI_MAX));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode Halo::ReduceSum(PetscReal *local) const {
   PetscFunctionBegin;
-  AssignTight(leafr_, (size_t)(nown_ + nghost_), 0.0);
-  std::copy(local + nown_, local + nown_ + nghost_, leafr_.begin() + nown_);
-  PetscCall(PetscSFReduceBegin(sf_, MPIU_REAL, leafr_.data(), local, MPI_SUM));
-  PetscCall(PetscSFReduceEnd(sf_, MPIU_REAL, leafr_.data(), local, MPI_SUM));
+  PetscCall(ReduceGhosts(local, leafr_, MPIU_REAL, MPI_SUM));
   PetscFunctionReturn(0);
 }
 

@@ -40,6 +40,8 @@ class Halo {
  private:
   PetscErrorCode Reset();
   PetscErrorCode Unit(PetscInt k, MPI_Datatype *t) const;
+  template <class T>
+  PetscErrorCode ReduceGhosts(T *local, std::vector<T> &leaf, MPI_Datatype type, MPI_Op op) const;
   PetscSF sf_ = nullptr;
   PetscInt nown_ = 0, nghost_ = 0;
   PetscReal width_ = 0;
