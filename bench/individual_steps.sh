@@ -7,21 +7,30 @@
 # the exact r_s = 0.34747, the L1 of the binned density against the exact profile (100 bins to
 # r = 0.5, mean over the bins holding particles), the total energy error, peak resident memory of
 # the largest rank, and for individual steps the particle steps per bin.
-#   bench/individual_steps.sh [BUILD_DIR] [NX list, default "42 71"] [ranks, default 2]
+# With REPS > 1 each pair of runs is repeated, global and individual alternating, and the wall
+# column is the shortest time (every run's time follows; the other columns are the same each time).
+#   bench/individual_steps.sh [BUILD_DIR] [NX list, default "42 71"] [ranks, default 2] [REPS, default 1]
 set -eu
-B=${1:-build}; NXS=${2:-"42 71"}; NP=${3:-2}
+B=${1:-build}; NXS=${2:-"42 71"}; NP=${3:-2}; REPS=${4:-1}
 here=$(cd "$(dirname "$0")/.." && pwd)
 W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
 RS=$(awk 'BEGIN{printf "%.10f", exp(log(0.05^2 / 0.49359015) / 5)}')
 printf "%-8s %-11s %-9s %-12s %-9s %-9s %-9s %-9s %-8s\n" N steps substeps "particle-RHS" "wall s" "r_s err" L1 "|dE|/E" "MiB/rank"
 for nx in $NXS; do
+  declare -A walls=()
+  for rep in $(seq 1 $REPS); do
+    for mode in global individual; do
+      extra=""; [ $mode = global ] && extra="-ts_leapfrog_individual 0"
+      rm -rf $W/$mode$nx
+      /usr/bin/time -f "%M" -o $W/mem.$mode mpiexec --allow-run-as-root --oversubscribe -n $NP "$B/bin/spmhd" -options_file "$here/options/sedov.opts" \
+        -nx $nx $extra -output_dir $W/$mode$nx > $W/log.$mode 2>&1 || { tail -5 $W/log.$mode; exit 1; }
+      walls[$mode]="${walls[$mode]:-} $(awk '/^run summary/ { print $(NF-1) }' $W/log.$mode)"
+    done
+  done
   for mode in global individual; do
-    extra=""; [ $mode = global ] && extra="-ts_leapfrog_individual 0"
-    d=$W/$mode$nx
-    /usr/bin/time -f "%M" -o $W/mem mpiexec --allow-run-as-root --oversubscribe -n $NP "$B/bin/spmhd" -options_file "$here/options/sedov.opts" \
-      -nx $nx $extra -output_dir $d > $W/log 2>&1 || { tail -5 $W/log; exit 1; }
+    d=$W/$mode$nx; cp $W/log.$mode $W/log; cp $W/mem.$mode $W/mem
     N=$(awk '/^spmhd: setup/ { print $4 }' $W/log)
-    steps=$(awk '/^run summary/ { print $3 }' $W/log); wall=$(awk '/^run summary/ { print $(NF-1) }' $W/log)
+    steps=$(awk '/^run summary/ { print $3 }' $W/log); wall=$(echo ${walls[$mode]} | tr ' ' '\n' | sort -g | head -1)
     if [ $mode = individual ]; then
       sub=$(sed -n 's/^individual time steps: \([0-9]*\) substeps.*/\1/p' $W/log)
       ev=$(sed -n 's/.* blocks, \([0-9]*\) particle evaluations.*/\1/p' $W/log)
@@ -35,5 +44,7 @@ for nx in $NXS; do
     de=$(awk -F, 'NR==2{e0=$7} END{d=($7-e0)/e0; printf "%.2e", d<0?-d:d}' $d/diagnostics.csv)
     printf "%-8s %-11s %-9s %-12s %-9s %-9s %-9s %-9s %-8.0f\n" $N "$mode" $sub $ev $wall $rerr $l1 $de $(awk '{print $1/1024}' $W/mem)
     [ $mode = individual ] && sed -n 's/^particle steps per bin/         particle steps per bin/p' $W/log
+    [ $REPS -gt 1 ] && echo "         wall of each run:${walls[$mode]}"
   done
+  unset walls
 done
