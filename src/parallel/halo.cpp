@@ -14,6 +14,7 @@ Halo::~Halo() {
 
 PetscErrorCode Halo::Reset() {
   PetscFunctionBegin;
+  PetscCall(SelectAll());
   if (sf_) PetscCall(PetscSFDestroy(&sf_));
   nghost_ = 0;
   shift_.clear();
@@ -147,29 +148,51 @@ PetscErrorCode Halo::Build(const ParticleStore &store, PetscInt nown, const Pets
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode Halo::Select(const std::vector<PetscInt> &ghosts) {
+  PetscFunctionBegin;
+  PetscCall(SelectAll());
+  sel_ = ghosts;
+  std::sort(sel_.begin(), sel_.end());
+  sel_.erase(std::unique(sel_.begin(), sel_.end()), sel_.end());
+  PetscCall(PetscSFCreateEmbeddedLeafSF(sf_, (PetscInt)sel_.size(), sel_.data(), &sub_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Halo::SelectAll() {
+  PetscFunctionBegin;
+  if (sub_) PetscCall(PetscSFDestroy(&sub_));
+  sel_.clear();
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const {
   PetscFunctionBegin;
   MPI_Datatype unit;
   PetscCall(Unit(k, &unit));
-  PetscCall(PetscSFBcastBegin(sf_, unit, local, local, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(sf_, unit, local, local, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(Sf(), unit, local, local, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(Sf(), unit, local, local, MPI_REPLACE));
   if (shift_offset >= 0) {
-    for (PetscInt g = 0; g < nghost_; ++g) {
+    auto shift = [&](PetscInt g) {
       PetscReal *y = local + (nown_ + g) * k + shift_offset;
       for (int d = 0; d < 3; ++d) y[d] += shift_[g][d];
-    }
+    };
+    if (sub_)
+      for (PetscInt g : sel_) shift(g);
+    else
+      for (PetscInt g = 0; g < nghost_; ++g) shift(g);
   }
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local) const {
+PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local, PetscInt shift_offset) const {
   PetscFunctionBegin;
+  PetscCheck(!sub_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Halo::BcastColumns takes every ghost (SelectAll first)");
   const PetscInt nloc = nown_ + nghost_;
   // (a buffer of this call only: it takes no memory between the broadcasts)
   std::vector<PetscReal> cols = TightArray<PetscReal>((size_t)nloc * nc);
   for (PetscInt p = 0; p < nown_; ++p)
     for (PetscInt c = 0; c < nc; ++c) cols[p * nc + c] = local[p * k + c0 + c];
-  PetscCall(Bcast(nc, cols.data(), -1));
+  PetscCall(Bcast(nc, cols.data(), shift_offset));
   for (PetscInt p = nown_; p < nloc; ++p)
     for (PetscInt c = 0; c < nc; ++c) local[p * k + c0 + c] = cols[p * nc + c];
   PetscFunctionReturn(0);
@@ -181,8 +204,8 @@ template <class T>
 PetscErrorCode Halo::ReduceGhosts(T *local, std::vector<T> &leaf, MPI_Datatype type, MPI_Op op) const {
   PetscFunctionBegin;
   leaf.assign(local, local + nown_ + nghost_);
-  PetscCall(PetscSFReduceBegin(sf_, type, leaf.data(), local, op));
-  PetscCall(PetscSFReduceEnd(sf_, type, leaf.data(), local, op));
+  PetscCall(PetscSFReduceBegin(Sf(), type, leaf.data(), local, op));
+  PetscCall(PetscSFReduceEnd(Sf(), type, leaf.data(), local, op));
   PetscFunctionReturn(0);
 }
 

@@ -25,8 +25,13 @@ class Halo {
   // Fill ghost records (k reals each) of `local` (size (nown + nghost) * k) from the owned ones.
   // If shift_offset >= 0, the ghost's periodic shift is added to reals [shift_offset, +3).
   PetscErrorCode Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const;
-  // Only the reals [c0, c0 + nc) of each row of k (the rest of the ghosts' rows stays as it was).
-  PetscErrorCode BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local) const;
+  // Only the reals [c0, c0 + nc) of each row of k (the rest of the ghosts' rows stays as it was),
+  // the shift added to [shift_offset, +3) of those (>= 0); every ghost.
+  PetscErrorCode BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local, PetscInt shift_offset = -1) const;
+  // Bcast, ReduceMax and ReduceSum then take only these ghosts (numbers 0 .. NumGhosts() - 1;
+  // the others' entries stay as they were) until SelectAll or a new Build.
+  PetscErrorCode Select(const std::vector<PetscInt> &ghosts);
+  PetscErrorCode SelectAll();
   // The reverse, one integer per particle: each owned entry of `local` becomes the largest of
   // itself and its ghosts' entries (on every rank that holds one).
   PetscErrorCode ReduceMax(PetscInt *local) const;
@@ -40,9 +45,12 @@ class Halo {
  private:
   PetscErrorCode Reset();
   PetscErrorCode Unit(PetscInt k, MPI_Datatype *t) const;
+  PetscSF Sf() const { return sub_ ? sub_ : sf_; }
   template <class T>
   PetscErrorCode ReduceGhosts(T *local, std::vector<T> &leaf, MPI_Datatype type, MPI_Op op) const;
   PetscSF sf_ = nullptr;
+  PetscSF sub_ = nullptr;           // Select's ghosts only
+  std::vector<PetscInt> sel_;       // and their numbers
   PetscInt nown_ = 0, nghost_ = 0;
   PetscReal width_ = 0;
   std::vector<std::array<PetscReal, 3>> shift_;

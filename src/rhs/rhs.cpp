@@ -117,8 +117,11 @@ PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
 // particles first (its "owned" ones), then the other particles of lp_ that can pair with one of
 // them (inactive owned ones and ghosts, which only act on the active; ReachMask at the h of lp_
 // and the list's reach), in lp_'s order, so that the passes run unchanged on it.
-// perm_[c] is the lp_ slot of lc_ slot c.
-void Rhs::GatherActive(const std::vector<char> &active) {
+// perm_[c] is the lp_ slot of lc_ slot c. The ghosts hold their positions, m and h; the halo
+// then takes only the set's ghosts (Halo::Select), which get the rest of their state and bins here
+// and their density results after the EOS.
+PetscErrorCode Rhs::GatherActive(const std::vector<char> &active) {
+  PetscFunctionBegin;
   const PetscInt nown = lp_.nown, nloc = lp_.nloc, nvar = lp_.nvar;
   AssignTight(act_mark_, nloc, (char)0);
   for (PetscInt p = 0; p < nown; ++p) act_mark_[p] = active[p];
@@ -133,6 +136,17 @@ void Rhs::GatherActive(const std::vector<char> &active) {
     if (act_keep_[p] && (p >= nown || !active[p])) perm_.push_back(p);
   lc_.nloc = (PetscInt)perm_.size();
   lc_.nvar = nvar;
+  {
+    std::vector<PetscInt> &g = act_ghosts_;
+    g.clear();
+    for (PetscInt c = lc_.nown; c < lc_.nloc; ++c)
+      if (perm_[c] >= nown) g.push_back(perm_[c] - nown);
+    PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+    PetscCall(halo_.Select(g));
+    PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
+    if (!lp_.kb.empty()) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
+    PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  }
   ResizeTight(lc_.S, lc_.nloc * nvar);
   for (PetscInt c = 0; c < lc_.nloc; ++c) {
     const PetscReal *src = &lp_.S[perm_[c] * nvar];
@@ -146,6 +160,7 @@ void Rhs::GatherActive(const std::vector<char> &active) {
     ResizeTight(lc_.kb, 2 * (size_t)lc_.nloc);
     for (PetscInt c = 0; c < lc_.nloc; ++c) lc_.kb[2 * c] = lp_.kb[2 * perm_[c]], lc_.kb[2 * c + 1] = lp_.kb[2 * perm_[c] + 1];
   }
+  PetscFunctionReturn(0);
 }
 
 // q (and with fields: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
@@ -176,9 +191,10 @@ PetscErrorCode Rhs::SyncGhostQ(const std::vector<char> *active) {
   PetscFunctionBegin;
   if (active) CopyActive(true);
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+  PetscCall(halo_.SelectAll());  // every ghost's grown h: some may now reach the active set
   PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-  if (active) GatherActive(*active);
+  if (active) PetscCall(GatherActive(*active));
   PetscFunctionReturn(0);
 }
 
@@ -311,17 +327,21 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       continue;
     }
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
-    PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
-    // The search and the density pass read the ghosts' m and h only; their whole rows come after the EOS.
+    PetscCall(halo_.SelectAll());
+    // Every ghost's state (with an active set: its position only, the rest for the set's ghosts in
+    // GatherActive). The search and the density pass read the ghosts' m and h only; their whole
+    // rows come after the EOS.
+    if (compact) PetscCall(halo_.BcastColumns(nvar, lay_.ix, 3, lp_.S.data(), 0));
+    else PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
     static_assert(qM == 0 && qH == 1, "m and h lead the rows of q");
     PetscCall(halo_.BcastColumns(kNq, qM, 2, lp_.q.data()));
     if (cross) {  // the bins of every particle of the pass
       ResizeTight(lp_.kb, 2 * (size_t)lp_.nloc);
       std::copy_n(kb_owned_, 2 * nown, lp_.kb.begin());
-      PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
+      if (!compact) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
     } else lp_.kb.clear();
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-    if (compact) GatherActive(*active);
+    if (compact) PetscCall(GatherActive(*active));
     LocalParticles &L = compact ? lc_ : lp_;
     // Neighbour list and density; rebuild the list while some h outgrows it.
     PetscInt64 outgrown = 0;

@@ -102,7 +102,7 @@ class Rhs {
 
  private:
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active = nullptr);
-  void GatherActive(const std::vector<char> &active);
+  PetscErrorCode GatherActive(const std::vector<char> &active);
   void CopyActive(bool to_lp, bool fields = false);
   PetscErrorCode SyncGhostQ(const std::vector<char> *active);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
@@ -135,6 +135,7 @@ class Rhs {
   std::vector<PetscReal> uimp_, uimp_c_;  // UExchange (lp_ slots, then owned), and the active set's
   ReachMask reach_;                       // which particles of lp_ the active set needs
   std::vector<char> act_mark_, act_keep_;
+  std::vector<PetscInt> act_ghosts_;      // the active set's ghosts (Halo::Select)
   bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)
   std::vector<PetscReal> bin_k_;   // NeighbourBinBound's bins of owned + ghosts
   std::vector<PetscInt> bin_need_; // and their bounds
