@@ -188,8 +188,8 @@ PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscRea
   PetscFunctionBegin;
   PetscCheck(!sub_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Halo::BcastColumns takes every ghost (SelectAll first)");
   const PetscInt nloc = nown_ + nghost_;
-  // (a buffer of this call only: it takes no memory between the broadcasts)
-  std::vector<PetscReal> cols = TightArray<PetscReal>((size_t)nloc * nc);
+  std::vector<PetscReal> &cols = cols_;
+  ResizeTight(cols, (size_t)nloc * nc);
   for (PetscInt p = 0; p < nown_; ++p)
     for (PetscInt c = 0; c < nc; ++c) cols[p * nc + c] = local[p * k + c0 + c];
   PetscCall(Bcast(nc, cols.data(), shift_offset));

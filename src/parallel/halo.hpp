@@ -57,6 +57,7 @@ class Halo {
   mutable std::map<PetscInt, MPI_Datatype> units_;
   mutable std::vector<PetscInt> leaf_;  // ReduceMax's copy of the leaves
   mutable std::vector<PetscReal> leafr_;  // and ReduceSum's
+  mutable std::vector<PetscReal> cols_;   // BcastColumns' columns (kept: a new one each call costs its pages)
 };
 
 }  // namespace spmhd
