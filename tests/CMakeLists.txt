@@ -82,9 +82,10 @@ foreach(t vp_orszag_tang vp_energy alfven_3d)
 endforeach()
 # The fast subset that scripts/test.sh --sanitize runs on the ASan + UBSan build (ctest -L sanitize):
 # every kernel, integrator, formulation and resistive scheme for a few steps (case.smoke), the bad
-# inputs and their error paths, restart and kill during a write, the snapshot I/O on 1 and 2 ranks,
-# the resistive operator, and (in their directories) render.maps, render.png and the installed package.
-set_tests_properties(unit.kernels unit.riemann unit.neighbours unit.snapshot_io.np1 unit.snapshot_io.np2 resist.operator.2d.np1
+# inputs and their error paths, restart and kill during a write, the snapshot I/O and the halo on 1
+# and 2 ranks, the resistive operator, and (in their directories) render.maps, render.png and the
+# installed package.
+set_tests_properties(unit.kernels unit.riemann unit.neighbours unit.snapshot_io.np1 unit.snapshot_io.np2 unit.halo.np1 unit.halo.np2 resist.operator.2d.np1
                      resist.operator.2d.np2 case.smoke case.bad_input case.help case.restart case.snapshot_kill
                      PROPERTIES LABELS sanitize)
 spmhd_test_exe(mhd_derivs cases/mhd_derivs.cpp)
