@@ -198,12 +198,13 @@ PetscErrorCode Halo::BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscRea
   PetscFunctionReturn(0);
 }
 
-// The ghosts' entries of local into their owners' by op (leaf: a copy of local, as PetscSF reduces
-// from leaves that are not its roots' array).
+// The ghosts' entries of local into their owners' by op (leaf: a copy of the ghosts' entries, as
+// PetscSF reduces from leaves that are not its roots' array; it reads only the ghost slots).
 template <class T>
 PetscErrorCode Halo::ReduceGhosts(T *local, std::vector<T> &leaf, MPI_Datatype type, MPI_Op op) const {
   PetscFunctionBegin;
-  leaf.assign(local, local + nown_ + nghost_);
+  ResizeTight(leaf, (size_t)(nown_ + nghost_));
+  std::copy(local + nown_, local + nown_ + nghost_, leaf.begin() + nown_);
   PetscCall(PetscSFReduceBegin(Sf(), type, leaf.data(), local, op));
   PetscCall(PetscSFReduceEnd(Sf(), type, leaf.data(), local, op));
   PetscFunctionReturn(0);
