@@ -72,9 +72,8 @@ PetscErrorCode Sim::Run() {
     const bool done = st_.Time() >= ctl_.t_final - eps;
     const bool snap = st_.Time() >= out_.NextOutput() - eps || done;
     const bool last = snap || st_.Step() - step0 >= ctl_.max_steps || stop;
-    // Snapshots (and the last step) are synchronisation points: migration and a fresh halo, as a
-    // restart from them has, so that the restarted run repeats this one bit for bit.
-    PetscCall(st_.Rebalance(last ? PETSC_TRUE : PETSC_FALSE));
+    // The snapshot before migration, so that it takes the density of the step's last pass
+    // (Rhs::PrepareLocal; the file holds the particles in id order either way).
     wrote = snap ? PETSC_TRUE : PETSC_FALSE;
     if (snap) {
       PetscReal next = out_.NextOutput();
@@ -85,6 +84,9 @@ PetscErrorCode Sim::Run() {
       PetscCall(out_.WriteNext());
       PetscCall(PetscLogStagePush(ev.stage_step));
     }
+    // Snapshots (and the last step) are synchronisation points: migration and a fresh halo, as a
+    // restart from them has, so that the restarted run repeats this one bit for bit.
+    PetscCall(st_.Rebalance(last ? PETSC_TRUE : PETSC_FALSE));
     PetscCall(out_.Progress(wall0, dt, done ? PETSC_TRUE : PETSC_FALSE));
   }
   PetscCall(PetscLogStagePop());

@@ -310,7 +310,8 @@ io::SnapshotMeta Output::Meta() const {
   return meta;
 }
 
-// Snapshot of the current swarm state: output fields from a fresh density pass, plus the
+// Snapshot of the current swarm state: output fields from a density pass (the step's last one
+// where it saw these positions, Rhs::PrepareLocal), plus the
 // restart group (h guesses, switch state, leapfrog rate, dt) so a restart continues bit for bit.
 PetscErrorCode Output::WriteSnapshot(const std::string &path) {
   PetscFunctionBegin;
@@ -324,6 +325,16 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
   VecArrayRead ua;
   PetscCall(ua.Get(U));
   const PetscScalar *u = ua.data();
+  // The positions in the periodic box, as the migration after the snapshot leaves them (a restart
+  // from it takes the same state as the run going on).
+  std::vector<PetscReal> wrapped;
+  for (PetscInt p = 0; p < n; ++p) {
+    PetscReal x[3] = {u[p * nv + lay_.ix], u[p * nv + lay_.ix + 1], u[p * nv + lay_.ix + 2]};
+    if (!store_.WrapPosition(x)) continue;
+    if (wrapped.empty()) wrapped.assign(u, u + n * nv);
+    std::copy_n(x, 3, &wrapped[p * nv + lay_.ix]);
+  }
+  if (!wrapped.empty()) u = wrapped.data();
   const PetscReal *q = lp.q.data();
   RestartAccess ra;
   PetscCall(ra.Get(store_.swarm));

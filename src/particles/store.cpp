@@ -218,6 +218,20 @@ void ParticleStore::RankBox(PetscMPIInt r, PetscReal lo[3], PetscReal hi[3]) con
   }
 }
 
+bool ParticleStore::WrapPosition(PetscReal x[3]) const {
+  bool moved = false;
+  for (int d = 0; d < dom_.dim; ++d) {
+    if (!dom_.periodic[d]) continue;
+    const PetscReal L = dom_.L(d);
+    if (x[d] < dom_.lo[d] || x[d] >= dom_.hi[d]) {
+      x[d] = dom_.lo[d] + (x[d] - dom_.lo[d]) - L * std::floor((x[d] - dom_.lo[d]) / L);
+      if (x[d] >= dom_.hi[d]) x[d] = dom_.lo[d];  // rounding of x = hi - tiny
+      moved = true;
+    }
+  }
+  return moved;
+}
+
 PetscErrorCode ParticleStore::WrapAndAssign() {
   PetscFunctionBegin;
   PetscInt n;
@@ -228,14 +242,7 @@ PetscErrorCode ParticleStore::WrapAndAssign() {
   PetscCall(rk.Get(swarm, DMSwarmField_rank));
   for (PetscInt p = 0; p < n; ++p) {
     PetscReal *x = s.data() + p * nvar;
-    for (int d = 0; d < dom_.dim; ++d) {
-      if (!dom_.periodic[d]) continue;
-      const PetscReal L = dom_.L(d);
-      if (x[d] < dom_.lo[d] || x[d] >= dom_.hi[d]) {
-        x[d] = dom_.lo[d] + (x[d] - dom_.lo[d]) - L * std::floor((x[d] - dom_.lo[d]) / L);
-        if (x[d] >= dom_.hi[d]) x[d] = dom_.lo[d];  // rounding of x = hi - tiny
-      }
-    }
+    WrapPosition(x);
     rk[p] = OwnerRank(x);
   }
   PetscCall(rk.Restore());

@@ -78,6 +78,8 @@ class ParticleStore {
   PetscInt64 GlobalCount() const { return nglobal_; }
 
   PetscMPIInt OwnerRank(const PetscReal x[3]) const;
+  // x into the periodic box [lo, hi) on its periodic axes (what the migration does); true if it moved.
+  bool WrapPosition(PetscReal x[3]) const;
   // Box owned by rank r (in the grid box coordinates); inactive axes span everything.
   void RankBox(PetscMPIInt r, PetscReal lo[3], PetscReal hi[3]) const;
   PetscMPIInt Size() const { return size_; }

@@ -237,6 +237,12 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     compact = cnt[0] < cnt[1];
     PetscCheck(!compact || !ext_force_, comm_, PETSC_ERR_SUP, "individual time steps do not take the rates of a coupling code (SpmhdSetExternalForce)");
   }
+  // An output pass at the positions of the last evaluation, when that was a full pass on the
+  // current list (the leapfrog's end-of-step evaluation, before migration): its density results
+  // stand (rho, h, Omega and the list depend on the positions alone), and only the state, which
+  // the closing kick changed, is taken again with what follows from it (EOS, B, the ghosts' rows).
+  int keep = for_output && !active && !last_compact_ && nl_valid_ && lp_.nloc == nown + halo_.NumGhosts() && SawPositions(u, nown);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &keep, 1, MPI_INT, MPI_LAND, comm_));
   last_compact_ = compact;
   // Individual time steps with conduction: its exchange (ForcePass, uimp). The limiter's pairs
   // are those of this pass, if it has a force pass with step bins.
@@ -254,7 +260,15 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   const PetscReal R = kernels::Radius(par_.kernel);
   DensityResult dres;
   bool reused = false;
-  for (int attempt = 0;; ++attempt) {
+  if (keep) {
+    for (PetscInt p = 0; p < nown; ++p) std::copy_n(u + p * nvar, nvar, &lp_.S[p * nvar]);
+    if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
+    PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+    PetscCall(halo_.SelectAll());
+    PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
+    PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  }
+  for (int attempt = 0; !keep; ++attempt) {
     if (attempt > 0) PetscCall(HDiverges(attempt, -1));  // -1: counting halo rebuilds
     lp_.nown = nown;
     lp_.nvar = nvar;

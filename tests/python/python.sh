@@ -3,8 +3,8 @@
 # io:      the readers on a small Orszag-Tang run (test_io.py asserts the numbers).
 # module:  2 ranks: set_particles + run() equals the driver's -setup orszag_tang bit for bit; a
 #          second module checks the swarm, TS, zero-copy state, step() and external rates (test_module.py).
-# example: examples/python/orszag_tang.py steps the case from Python to the driver's snapshot bit for
-#          bit and plots the density cut.
+# example: examples/python/orszag_tang.py steps the case from Python to the driver's snapshot (the
+#          state bit for bit, rho, h and P to 1e-14, div B to 1e-12) and plots the density cut.
 # install: cmake --install into a prefix; the package imports from there and runs a step with the
 #          installed libspmhd.so.
 set -u -o pipefail
@@ -34,7 +34,13 @@ example)
   run $BIN $OT -output_dir $W/ref
   run $PY $S/examples/python/orszag_tang.py $OT -snapshot $W/py/final.h5 -plot $W/cut.png
   cat $W/log
-  $CMP diff $W/ref/snap_00001.h5 $W/py/final.h5 $ALL 0 | sed "s/^/[example vs driver] /" || fail=1
+  # The state bit for bit; rho, h, P and div B to round-off (1.2e-15, 0, 1.2e-15 and 7.9e-14
+  # measured): the driver's come from its last step's density pass with the state after the closing
+  # kick, the module's from a pass at the same positions after its migration (another summation
+  # order). Without the state after the kick, P is off by 2.8e-3 and div B by 0.2 (checked).
+  $CMP diff $W/ref/snap_00001.h5 $W/py/final.h5 x,v,u,B,psi,restart/state,restart/aux,restart/rate 0 | sed "s/^/[example vs driver] /" || fail=1
+  $CMP diff $W/ref/snap_00001.h5 $W/py/final.h5 rho,h,P 1e-14 | sed "s/^/[example vs driver] /" || fail=1
+  $CMP diff $W/ref/snap_00001.h5 $W/py/final.h5 divB 1e-12 | sed "s/^/[example vs driver] /" || fail=1
   # The cut y = 0.3125 at t = 0.03 holds one lattice row (32 particles), rho within 5% of rho0 = 0.221 (0.2141 to 0.2266 measured).
   read -r np lo hi < <(awk '/density cut:/{gsub(/[\[\],;]/," "); print $3, $7, $8}' $W/log)
   if [ "${np:-0}" = 32 ] && awk -v a="$lo" -v b="$hi" 'BEGIN{exit !(a > 0.21 && b < 0.232)}'; then
