@@ -273,26 +273,21 @@ bool NeighbourList::Track(PetscInt nloc, const PetscReal *x, PetscInt stride, Pe
   return true;
 }
 
-void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, PetscInt hstride, const char *mark,
-                     PetscReal radius, char *keep) {
+void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, PetscInt hstride, const PetscInt *marked,
+                     PetscInt nm, PetscReal hall, PetscReal radius, char *keep) {
   if (nloc == 0) return;
-  // The marked particles' bounding box, their mean h and the largest h of all: a kept particle
-  // lies within radius times that largest h of a marked one, so the grid covers the box grown by it.
-  PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hsum = 0, hall = 0;
-  for (int d = 0; d < dim; ++d) lo[d] = PETSC_MAX_REAL, hi[d] = -PETSC_MAX_REAL;
-  marked_.clear();
-  for (PetscInt p = 0; p < nloc; ++p) {
-    const PetscReal hp = h[p * hstride];
-    hall = std::max(hall, hp);
-    if (!mark[p]) continue;
-    marked_.push_back(p);
-    for (int d = 0; d < dim; ++d) lo[d] = std::min(lo[d], x[p * stride + d]), hi[d] = std::max(hi[d], x[p * stride + d]);
-    hsum += hp;
-  }
-  const PetscInt nm = (PetscInt)marked_.size();
   if (nm == 0) {
     std::fill(keep, keep + nloc, (char)0);
     return;
+  }
+  // The marked particles' bounding box and their mean h: a kept particle lies within radius times
+  // the largest h of a marked one, so the grid covers the box grown by it.
+  PetscReal lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, hsum = 0;
+  for (int d = 0; d < dim; ++d) lo[d] = PETSC_MAX_REAL, hi[d] = -PETSC_MAX_REAL;
+  for (PetscInt m = 0; m < nm; ++m) {
+    const PetscInt p = marked[m];
+    for (int d = 0; d < dim; ++d) lo[d] = std::min(lo[d], x[p * stride + d]), hi[d] = std::max(hi[d], x[p * stride + d]);
+    hsum += h[p * hstride];
   }
   const PetscReal grow = radius * hall;
   for (int d = 0; d < dim; ++d) lo[d] -= grow, hi[d] += grow;
@@ -309,7 +304,7 @@ void ReachMask::Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride
   };
   AssignTight(hmark_, ncell, (PetscReal)-1);
   for (PetscInt m = 0; m < nm; ++m) {
-    const PetscInt p = marked_[m];
+    const PetscInt p = marked[m];
     PetscInt ci[3];
     cell_of(x + p * stride, ci);
     PetscReal &hm = hmark_[ci[0] + nc[0] * (ci[1] + nc[1] * ci[2])];

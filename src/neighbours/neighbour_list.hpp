@@ -142,18 +142,18 @@ struct PackedIds {
 };
 
 // The particles that can pair with a marked one: keep[j] != 0 for every j (of nloc) with
-// r_ij < radius max(h_i, h_j) for some marked i (the marked ones included), and some more (h with
-// stride hstride). A coarse grid (side radius times the marked particles' mean h) over their
+// r_ij < radius max(h_i, h_j) for some marked i (marked: nmarked indices, themselves included), and
+// some more (h with stride hstride; hall: at least every h). A coarse grid (side radius times the marked particles' mean h) over their
 // bounding box grown by the largest reach; a particle is kept when it lies in a cell within a
 // marked particle's reach (radius times the largest marked h of that one's cell) or a marked cell
 // lies within its own reach; individual time steps search only around the active particles.
 class ReachMask {
  public:
-  void Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, PetscInt hstride, const char *mark, PetscReal radius,
-            char *keep);
+  void Mark(int dim, PetscInt nloc, const PetscReal *x, PetscInt stride, const PetscReal *h, PetscInt hstride, const PetscInt *marked,
+            PetscInt nmarked, PetscReal hall, PetscReal radius, char *keep);
 
  private:
-  std::vector<PetscInt> marked_, sat_;      // the marked particles; prefix sums of the marked cells
+  std::vector<PetscInt> sat_;               // prefix sums of the marked cells
   std::vector<PetscReal> hmark_;            // per cell: the largest marked h (-1: none)
   std::vector<char> near_;                  // the cell is kept
 };

@@ -95,6 +95,7 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *v
   PetscReal loc[3] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
   if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
+  hmax_all_ = glob[1];
   const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
   *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
@@ -120,18 +121,18 @@ PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
 // perm_[c] is the lp_ slot of lc_ slot c. The ghosts hold their positions, m and h; the halo
 // then takes only the set's ghosts (Halo::Select), which get the rest of their state and bins here
 // and their density results after the EOS.
-PetscErrorCode Rhs::GatherActive(const std::vector<char> &active) {
+PetscErrorCode Rhs::GatherActive(const std::vector<char> &active, PetscReal hall) {
   PetscFunctionBegin;
   const PetscInt nown = lp_.nown, nloc = lp_.nloc, nvar = lp_.nvar;
-  AssignTight(act_mark_, nloc, (char)0);
-  for (PetscInt p = 0; p < nown; ++p) act_mark_[p] = active[p];
-  ResizeTight(act_keep_, nloc);
-  reach_.Mark((int)par_.dim, nloc, lp_.S.data(), nvar, lp_.q.data() + qH, kNq, act_mark_.data(), kernels::Radius(par_.kernel) * (1 + par_.skin),
-              act_keep_.data());
+  if (hall < 0)
+    for (PetscInt p = 0; p < nloc; ++p) hall = std::max(hall, lp_.Q(p, qH));
   perm_.clear();
   for (PetscInt p = 0; p < nown; ++p)
     if (active[p]) perm_.push_back(p);
   lc_.nown = (PetscInt)perm_.size();
+  ResizeTight(act_keep_, nloc);
+  reach_.Mark((int)par_.dim, nloc, lp_.S.data(), nvar, lp_.q.data() + qH, kNq, perm_.data(), lc_.nown, hall,
+              kernels::Radius(par_.kernel) * (1 + par_.skin), act_keep_.data());
   for (PetscInt p = 0; p < nloc; ++p)
     if (act_keep_[p] && (p >= nown || !active[p])) perm_.push_back(p);
   lc_.nloc = (PetscInt)perm_.size();
@@ -194,7 +195,7 @@ PetscErrorCode Rhs::SyncGhostQ(const std::vector<char> *active) {
   PetscCall(halo_.SelectAll());  // every ghost's grown h: some may now reach the active set
   PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-  if (active) PetscCall(GatherActive(*active));
+  if (active) PetscCall(GatherActive(*active, -1));  // the largest h of the grown ones
   PetscFunctionReturn(0);
 }
 
@@ -355,7 +356,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       if (!compact) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
     } else lp_.kb.clear();
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-    if (compact) PetscCall(GatherActive(*active));
+    if (compact) PetscCall(GatherActive(*active, hmax_all_));
     LocalParticles &L = compact ? lc_ : lp_;
     // Neighbour list and density; rebuild the list while some h outgrows it.
     PetscInt64 outgrown = 0;

@@ -102,7 +102,7 @@ class Rhs {
 
  private:
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active = nullptr);
-  PetscErrorCode GatherActive(const std::vector<char> &active);
+  PetscErrorCode GatherActive(const std::vector<char> &active, PetscReal hall);  // hall: at least every h of lp_ (< 0: found here)
   void CopyActive(bool to_lp, bool fields = false);
   PetscErrorCode SyncGhostQ(const std::vector<char> *active);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
@@ -134,7 +134,8 @@ class Rhs {
   SupportPairs support_;                  // the last force pass's pairs (with step bins: NeighbourBinBound)
   std::vector<PetscReal> uimp_, uimp_c_;  // UExchange (lp_ slots, then owned), and the active set's
   ReachMask reach_;                       // which particles of lp_ the active set needs
-  std::vector<char> act_mark_, act_keep_;
+  std::vector<char> act_keep_;
+  PetscReal hmax_all_ = 0;  // the largest owned h of any rank at the last HaloValid
   std::vector<PetscInt> act_ghosts_;      // the active set's ghosts (Halo::Select)
   bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)
   std::vector<PetscReal> bin_k_;   // NeighbourBinBound's bins of owned + ghosts

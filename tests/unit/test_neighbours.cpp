@@ -87,11 +87,14 @@ void TestList(const Cloud &c, PetscReal radius, const std::string &tag) {
 void TestMask(const Cloud &c, const std::vector<char> &mark, PetscReal radius, double max_kept, const std::string &tag) {
   spmhd::ReachMask rm;
   std::vector<char> keep(c.nloc, 0);
-  rm.Mark(c.dim, c.nloc, c.x.data(), 3, c.h.data(), 1, mark.data(), radius, keep.data());
-  long missed = 0, kept = 0;
   std::vector<PetscInt> marked;
-  for (PetscInt p = 0; p < c.nloc; ++p)
+  PetscReal hall = 0;
+  for (PetscInt p = 0; p < c.nloc; ++p) {
     if (mark[p]) marked.push_back(p);
+    hall = std::max(hall, c.h[p]);
+  }
+  rm.Mark(c.dim, c.nloc, c.x.data(), 3, c.h.data(), 1, marked.data(), (PetscInt)marked.size(), hall, radius, keep.data());
+  long missed = 0, kept = 0;
   for (PetscInt j = 0; j < c.nloc; ++j) {
     kept += keep[j] != 0;
     bool need = mark[j] != 0;
@@ -137,7 +140,7 @@ int main(int argc, char **argv) {
     const PetscReal origin[3] = {0, 0, 0}, box[3] = {1, 1, 1};
     Check(nl.Build(3, 0, 0, nullptr, 3, nullptr, 1, radius, origin, box, 50.0) == 0 && nl.NumPairs() == 0, "empty: Build gives no pairs");
     spmhd::ReachMask rm;
-    rm.Mark(3, 0, nullptr, 3, nullptr, 1, nullptr, radius, nullptr);
+    rm.Mark(3, 0, nullptr, 3, nullptr, 1, nullptr, 0, 0, radius, nullptr);
     Check(true, "empty: ReachMask::Mark returns");
   }
   {  // 40 particles at one point, one marked: each lists the 39 others, all are kept
