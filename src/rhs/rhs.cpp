@@ -95,7 +95,6 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *v
   PetscReal loc[3] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
   if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
-  hmax_all_ = glob[1];
   const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
   *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
@@ -121,38 +120,57 @@ PetscErrorCode Rhs::BuildNeighbours(const LocalParticles &L) {
 // perm_[c] is the lp_ slot of lc_ slot c. The ghosts hold their positions, m and h; the halo
 // then takes only the set's ghosts (Halo::Select), which get the rest of their state and bins here
 // and their density results after the EOS.
-PetscErrorCode Rhs::GatherActive(const std::vector<char> &active, PetscReal hall) {
+PetscErrorCode Rhs::GatherActive(const std::vector<char> &active, const RowSource &src) {
   PetscFunctionBegin;
   const PetscInt nown = lp_.nown, nloc = lp_.nloc, nvar = lp_.nvar;
-  if (hall < 0)
-    for (PetscInt p = 0; p < nloc; ++p) hall = std::max(hall, lp_.Q(p, qH));
+  // positions and h of every particle: lp_'s rows, or xh_ (rows_some_)
+  const PetscReal *x = rows_some_ ? xh_.data() : lp_.S.data() + lay_.ix, *h = rows_some_ ? xh_.data() + 3 : lp_.q.data() + qH;
+  const PetscInt xs = rows_some_ ? kXh : nvar, hs = rows_some_ ? kXh : kNq;
+  PetscReal hall = 0;  // the largest h of all
+  for (PetscInt p = 0; p < nloc; ++p) hall = std::max(hall, h[p * hs]);
   perm_.clear();
   for (PetscInt p = 0; p < nown; ++p)
     if (active[p]) perm_.push_back(p);
   lc_.nown = (PetscInt)perm_.size();
   ResizeTight(act_keep_, nloc);
-  reach_.Mark((int)par_.dim, nloc, lp_.S.data(), nvar, lp_.q.data() + qH, kNq, perm_.data(), lc_.nown, hall,
-              kernels::Radius(par_.kernel) * (1 + par_.skin), act_keep_.data());
+  reach_.Mark((int)par_.dim, nloc, x, xs, h, hs, perm_.data(), lc_.nown, hall, kernels::Radius(par_.kernel) * (1 + par_.skin),
+              act_keep_.data());
   for (PetscInt p = 0; p < nloc; ++p)
     if (act_keep_[p] && (p >= nown || !active[p])) perm_.push_back(p);
   lc_.nloc = (PetscInt)perm_.size();
   lc_.nvar = nvar;
-  {
-    std::vector<PetscInt> &g = act_ghosts_;
-    g.clear();
-    for (PetscInt c = lc_.nown; c < lc_.nloc; ++c)
-      if (perm_[c] >= nown) g.push_back(perm_[c] - nown);
-    PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
-    PetscCall(halo_.Select(g));
-    PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
-    if (!lp_.kb.empty()) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
-    PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
+  std::vector<PetscInt> &g = act_ghosts_;
+  g.clear();
+  for (PetscInt c = lc_.nown; c < lc_.nloc; ++c)
+    if (perm_[c] >= nown) g.push_back(perm_[c] - nown);
+  PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
+  PetscCall(halo_.Select(g));
+  if (rows_some_) {
+    // The owned rows that some active set reads: this one's, and those of the ghosts that the
+    // others' sets hold (their flags summed into the owners); then those rows in full, and the
+    // set's ghosts' m and h (the rest of their rows from their owners below and after the EOS).
+    AssignTight(row_need_, nloc, (PetscInt)0);
+    for (PetscInt c = 0; c < lc_.nloc; ++c) row_need_[perm_[c]] = 1;
+    PetscCall(halo_.ReduceMax(row_need_.data()));
+    for (PetscInt p = 0; p < nown; ++p)
+      if (row_need_[p])
+        FillOwnedRow(p, src.u + p * nvar, src.aux + p * lay_.naux, src.mass[p], src.flag[p], xh_[(size_t)kXh * p + 3], active[p] != 0);
+    for (PetscInt c = lc_.nown; c < lc_.nloc; ++c) {
+      const PetscInt p = perm_[c];
+      if (p < nown) continue;
+      PetscReal *qp = &lp_.q[p * kNq];
+      std::fill_n(qp, kNq, 0.0);
+      qp[qM] = xh_[(size_t)kXh * p + 4], qp[qH] = xh_[(size_t)kXh * p + 3];
+    }
   }
+  PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
+  if (!lp_.kb.empty()) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
+  PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
   ResizeTight(lc_.S, lc_.nloc * nvar);
   for (PetscInt c = 0; c < lc_.nloc; ++c) {
-    const PetscReal *src = &lp_.S[perm_[c] * nvar];
+    const PetscReal *srow = &lp_.S[perm_[c] * nvar];
     PetscReal *dst = &lc_.S[c * nvar];
-    for (PetscInt k = 0; k < nvar; ++k) dst[k] = src[k];
+    for (PetscInt k = 0; k < nvar; ++k) dst[k] = srow[k];
   }
   ResizeTight(lc_.q, lc_.nloc * kNq);
   CopyActive(false);
@@ -162,6 +180,38 @@ PetscErrorCode Rhs::GatherActive(const std::vector<char> &active, PetscReal hall
     for (PetscInt c = 0; c < lc_.nloc; ++c) lc_.kb[2 * c] = lp_.kb[2 * perm_[c]], lc_.kb[2 * c + 1] = lp_.kb[2 * perm_[c] + 1];
   }
   PetscFunctionReturn(0);
+}
+
+// The h guess of an evaluation: the last h carried to time t by d ln h/dt = div v/dim (Price 2012,
+// eq. 30 with drho/dt = -rho div v), to second order with the change of d ln h/dt since the
+// evaluation before, so Newton starts O(dt^3) from the root (1.40 Newton iterations per particle
+// and pass on orszag_tang.opts -nx 64 against 1.81 to first order).
+// (The second-order term only forward in time, from an evaluation at least dt1/2 before, and
+// at most as large as the first-order one: RK stages' rates change abruptly.) An inactive
+// particle: to first order (InactiveGrowth), as the h it shows its neighbours.
+PetscReal Rhs::HGuess(const PetscReal *a, bool act) const {
+  if (!act) return a[aH] * (1 + InactiveGrowth(a));
+  const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
+  const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
+  return a[aH] * (1 + std::clamp(x1 + std::clamp(x2, -std::fabs(x1), std::fabs(x1)), -0.2, 0.2));
+}
+
+// The relative change of h of an inactive particle since its last evaluation, (t - t_h) d ln h/dt.
+PetscReal Rhs::InactiveGrowth(const PetscReal *a) const { return std::clamp((t_rhs_ - a[aTh]) * a[aDlnhDt], -0.2, 0.2); }
+
+// Owned particle p's rows of lp_: its state up and q: m, h, flag and, inactive, the density of its
+// last evaluation carried to t, rho = rho_last (h_last/h)^dim, Omega and alpha_B as they were.
+void Rhs::FillOwnedRow(PetscInt p, const PetscReal *up, const PetscReal *a, PetscReal m, PetscInt flag, PetscReal h, bool act) {
+  std::copy_n(up, lay_.nvar, &lp_.S[p * lay_.nvar]);
+  PetscReal *qp = &lp_.q[p * kNq];
+  std::fill_n(qp, kNq, 0.0);
+  qp[qM] = m;
+  qp[qH] = h;
+  qp[qFlag] = flag;
+  if (act) return;
+  qp[qRho] = a[aRho] / IntPow(1 + InactiveGrowth(a), (int)par_.dim);
+  qp[qOmega] = a[aOmega];
+  qp[qAlphaB] = a[aAlphaB];
 }
 
 // q (and with fields: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
@@ -188,14 +238,17 @@ void Rhs::CopyActive(bool to_lp, bool fields) {
 
 // The ghosts' q from their owners; with an active set, its owned slots go to lp_ first and the
 // set is gathered again (the grown h may reach particles it left out).
-PetscErrorCode Rhs::SyncGhostQ(const std::vector<char> *active) {
+PetscErrorCode Rhs::SyncGhostQ(const std::vector<char> *active, const RowSource &src) {
   PetscFunctionBegin;
   if (active) CopyActive(true);
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscCall(halo_.SelectAll());  // every ghost's grown h: some may now reach the active set
-  PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
+  if (rows_some_) {
+    for (PetscInt c = 0; c < lc_.nown; ++c) xh_[(size_t)kXh * perm_[c] + 3] = lc_.Q(c, qH);
+    PetscCall(halo_.Bcast(kXh, xh_.data(), 0));
+  } else PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-  if (active) PetscCall(GatherActive(*active, -1));  // the largest h of the grown ones
+  if (active) PetscCall(GatherActive(*active, src));
   PetscFunctionReturn(0);
 }
 
@@ -204,7 +257,10 @@ PetscErrorCode Rhs::SyncGhostQ(const std::vector<char> *active) {
 PetscErrorCode Rhs::HDiverges(int pass, PetscInt64 outgrown) {
   PetscFunctionBegin;
   PetscReal hmax = 0;  // a non-finite h counts as beyond the box
-  for (PetscInt p = 0; p < lp_.nown; ++p) hmax = std::max(hmax, std::isfinite(lp_.Q(p, qH)) ? lp_.Q(p, qH) : PETSC_MAX_REAL);
+  for (PetscInt p = 0; p < lp_.nown; ++p) {
+    const PetscReal h = rows_some_ ? xh_[(size_t)kXh * p + 3] : lp_.Q(p, qH);
+    hmax = std::max(hmax, std::isfinite(h) ? h : PETSC_MAX_REAL);
+  }
   PetscReal glob[1];
   PetscCallMPI(MPI_Allreduce(&hmax, glob, 1, MPIU_REAL, MPI_MAX, comm_));
   PetscReal box = 0;
@@ -251,6 +307,10 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   uimp_.clear();
   support_.begin.clear();
   auto is_active = [&](PetscInt p) { return !compact || (*active)[p]; };
+  // A compact pass takes the whole rows of the particles around the active set only, unless a
+  // quantity of the pass is taken over every particle: MHD's cleaning speed (the largest fast
+  // speed of all), the kinematic flows' velocities.
+  rows_some_ = compact && !par_.mhd.on && par_.kin.flow == KinematicFlow::None;
   SwarmField<PetscReal> auxf, massf;
   SwarmField<PetscInt> flagf;
   PetscCall(auxf.Get(store_.swarm, fields::kAux));
@@ -276,51 +336,32 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nloc = nown + halo_.NumGhosts();
     ResizeDiscard(lp_.S, lp_.nloc * nvar);
     ResizeDiscard(lp_.q, lp_.nloc * kNq);  // the ghosts' rows come from their owners below (m and h first, whole after the EOS)
-    // One pass over the owned particles: state, the q row (h guess, and what an inactive particle
-    // shows its neighbours), and what the halo check needs (largest h, displacement since the
-    // halo was built, a non-finite state).
+    // One pass over the owned particles: the h guess, what the halo check needs (largest h,
+    // displacement since the halo was built, a non-finite state), and the rows of lp_ (state, q:
+    // m, h, flag and what an inactive particle shows its neighbours); with rows_some_, only the
+    // position, h and m of each (xh_), and the rows of the particles that the active set reads
+    // come in GatherActive.
     PetscReal hmax = 0, hmax_inactive = 0, disp2 = 0, xabs = 0;
     PetscBool valid, nonfinite = PETSC_FALSE;
+    if (rows_some_) ResizeTight(xh_, (size_t)kXh * lp_.nloc);
     for (PetscInt p = 0; p < nown; ++p) {
       const PetscReal *a = &aux[p * lay_.naux], *up = u + p * nvar;
-      PetscReal *Sp = &lp_.S[p * nvar], *qp = &lp_.q[p * kNq];
       bool fin = true;
-      for (PetscInt k = 0; k < nvar; ++k) {
-        Sp[k] = up[k];
-        fin = fin && std::isfinite(up[k]);
-      }
+      for (PetscInt k = 0; k < nvar; ++k) fin = fin && std::isfinite(up[k]);
       if (!fin) nonfinite = PETSC_TRUE;
-      for (int k = 0; k < kNq; ++k) qp[k] = 0;
-      qp[qM] = mass[p];
-      // h guess of an evaluation: the last h carried to time t by d ln h/dt = div v/dim (Price 2012,
-      // eq. 30 with drho/dt = -rho div v), to second order with the change of d ln h/dt since the
-      // evaluation before, so Newton starts O(dt^3) from the root (1.40 Newton iterations per particle
-      // and pass on orszag_tang.opts -nx 64 against 1.81 to first order).
-      // (The second-order term only forward in time, from an evaluation at least dt1/2 before, and
-      // at most as large as the first-order one: RK stages' rates change abruptly.)
-      if (for_output) {
-        qp[qH] = a[aH];
-      } else if (!is_active(p)) {
-        // inactive: the h and density of its last evaluation carried to t by d ln h/dt (as the h
-        // guess, to first order), rho = rho_last (h_last/h)^dim, Omega and alpha_B as they were
-        const PetscReal x1 = std::clamp((t_rhs_ - a[aTh]) * a[aDlnhDt], -0.2, 0.2);
-        qp[qH] = a[aH] * (1 + x1);
-        qp[qRho] = a[aRho] / IntPow(1 + x1, (int)par_.dim);
-        qp[qOmega] = a[aOmega];
-        qp[qAlphaB] = a[aAlphaB];
-        hmax_inactive = std::max(hmax_inactive, qp[qH]);
-      } else {
-        const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
-        const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
-        qp[qH] = a[aH] * (1 + std::clamp(x1 + std::clamp(x2, -std::fabs(x1), std::fabs(x1)), -0.2, 0.2));
-      }
-      qp[qFlag] = flag[p];
-      hmax = std::max(hmax, qp[qH]);
+      const bool act = is_active(p);
+      const PetscReal h = for_output ? a[aH] : HGuess(a, act);
+      if (!act) hmax_inactive = std::max(hmax_inactive, h);
+      if (rows_some_) {
+        PetscReal *xp = &xh_[(size_t)kXh * p];
+        xp[0] = up[lay_.ix], xp[1] = up[lay_.ix + 1], xp[2] = up[lay_.ix + 2], xp[3] = h, xp[4] = mass[p];
+      } else FillOwnedRow(p, up, a, mass[p], flag[p], h, act);
+      hmax = std::max(hmax, h);
       PetscReal d2 = 0;
       for (int d = 0; d < 3; ++d) {
-        const PetscReal e = Sp[d] - (PetscReal)x_halo_[3 * p + d];
+        const PetscReal e = up[lay_.ix + d] - (PetscReal)x_halo_[3 * p + d];
         d2 += e * e;
-        xabs = std::max(xabs, std::fabs(Sp[d]));
+        xabs = std::max(xabs, std::fabs(up[lay_.ix + d]));
       }
       disp2 = std::max(disp2, d2);
     }
@@ -346,17 +387,21 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     // Every ghost's state (with an active set: its position only, the rest for the set's ghosts in
     // GatherActive). The search and the density pass read the ghosts' m and h only; their whole
     // rows come after the EOS.
-    if (compact) PetscCall(halo_.BcastColumns(nvar, lay_.ix, 3, lp_.S.data(), 0));
-    else PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
-    static_assert(qM == 0 && qH == 1, "m and h lead the rows of q");
-    PetscCall(halo_.BcastColumns(kNq, qM, 2, lp_.q.data()));
+    if (rows_some_) PetscCall(halo_.Bcast(kXh, xh_.data(), 0));
+    else {
+      if (compact) PetscCall(halo_.BcastColumns(nvar, lay_.ix, 3, lp_.S.data(), 0));
+      else PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
+      static_assert(qM == 0 && qH == 1, "m and h lead the rows of q");
+      PetscCall(halo_.BcastColumns(kNq, qM, 2, lp_.q.data()));
+    }
     if (cross) {  // the bins of every particle of the pass
       ResizeTight(lp_.kb, 2 * (size_t)lp_.nloc);
       std::copy_n(kb_owned_, 2 * nown, lp_.kb.begin());
       if (!compact) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
     } else lp_.kb.clear();
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-    if (compact) PetscCall(GatherActive(*active, hmax_all_));
+    const RowSource src = {u, aux, mass, flag};
+    if (compact) PetscCall(GatherActive(*active, src));
     LocalParticles &L = compact ? lc_ : lp_;
     // Neighbour list and density; rebuild the list while some h outgrows it.
     PetscInt64 outgrown = 0;
@@ -381,7 +426,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       PetscCallMPI(MPI_Allreduce(&loc, &outgrown, 1, MPIU_INT64, MPI_SUM, comm_));
       if (!outgrown) break;
       PetscCall(HDiverges(pass, outgrown));
-      PetscCall(SyncGhostQ(compact ? active : nullptr));  // ghosts learn the grown h guesses
+      PetscCall(SyncGhostQ(compact ? active : nullptr, src));  // ghosts learn the grown h guesses
     }
     if (compact) {
       CopyActive(true);
@@ -398,7 +443,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(HaloValid(hmax, disp, &valid, nullptr));
     if (valid) break;
     for (PetscInt p = 0; p < nown; ++p) {
-      aux[p * lay_.naux + aH] = lp_.Q(p, qH);
+      aux[p * lay_.naux + aH] = rows_some_ && !is_active(p) ? xh_[(size_t)kXh * p + 3] : lp_.Q(p, qH);
       if (!for_output && is_active(p)) aux[p * lay_.naux + aTh] = t_rhs_;  // h is at t now
     }
     PetscCall(BuildHaloFrom(u, aux));
@@ -407,6 +452,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   // density of its last evaluation and its predicted u), then the ghosts get the density results.
   // Without MHD the signal speed is the sound speed (MhdSignalSpeeds, here in the same pass).
   for (PetscInt p = 0; p < nown; ++p) {
+    if (rows_some_ && !row_need_[p]) continue;
     const PetscReal uu = lay_.iu >= 0 ? lp_.S[p * nvar + lay_.iu] : 0;
     PetscReal *qp = &lp_.q[p * kNq];
     EosPressure(par_, qp[qRho], uu, &qp[qP], &qp[qCs]);

@@ -102,9 +102,17 @@ class Rhs {
 
  private:
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active = nullptr);
-  PetscErrorCode GatherActive(const std::vector<char> &active, PetscReal hall);  // hall: at least every h of lp_ (< 0: found here)
+  // What PrepareLocal fills the owned rows of lp_ from: the state, the fields aux, m and flag.
+  struct RowSource {
+    const PetscReal *u, *aux, *mass;
+    const PetscInt *flag;
+  };
+  PetscErrorCode GatherActive(const std::vector<char> &active, const RowSource &src);
   void CopyActive(bool to_lp, bool fields = false);
-  PetscErrorCode SyncGhostQ(const std::vector<char> *active);
+  PetscErrorCode SyncGhostQ(const std::vector<char> *active, const RowSource &src);
+  PetscReal HGuess(const PetscReal *a, bool act) const;
+  PetscReal InactiveGrowth(const PetscReal *a) const;
+  void FillOwnedRow(PetscInt p, const PetscReal *up, const PetscReal *a, PetscReal m, PetscInt flag, PetscReal h, bool act);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
@@ -135,7 +143,13 @@ class Rhs {
   std::vector<PetscReal> uimp_, uimp_c_;  // UExchange (lp_ slots, then owned), and the active set's
   ReachMask reach_;                       // which particles of lp_ the active set needs
   std::vector<char> act_keep_;
-  PetscReal hmax_all_ = 0;  // the largest owned h of any rank at the last HaloValid
+  // A compact pass that fills whole rows of lp_ only for the particles some active set reads
+  // (row_need_, owned; after the halo's sum of flags): xh_ holds every particle's position, h
+  // guess and m (kXh values) for the halo, the reach mask and the h check.
+  static constexpr PetscInt kXh = 5;
+  bool rows_some_ = false;
+  std::vector<PetscReal> xh_;
+  std::vector<PetscInt> row_need_;
   std::vector<PetscInt> act_ghosts_;      // the active set's ghosts (Halo::Select)
   bool last_compact_ = false;  // the last evaluation ran on lc_ (its list indexes lc_)
   std::vector<PetscReal> bin_k_;   // NeighbourBinBound's bins of owned + ghosts

@@ -83,8 +83,10 @@ void TestList(const Cloud &c, PetscReal radius, const std::string &tag) {
         tag + ": list equals brute force (missing " + std::to_string(missing) + ", extra " + std::to_string(extra) + " of " + std::to_string(pairs) + ")");
 }
 
-// mark: which particles are marked; max_kept: the largest kept fraction allowed (1: no bound).
-void TestMask(const Cloud &c, const std::vector<char> &mark, PetscReal radius, double max_kept, const std::string &tag) {
+// mark: which particles are marked; max_kept: the largest kept fraction allowed (1: no bound);
+// hall_factor: the bound on every h that Mark gets, over the largest h (a looser bound keeps more).
+void TestMask(const Cloud &c, const std::vector<char> &mark, PetscReal radius, double max_kept, const std::string &tag,
+              PetscReal hall_factor = 1) {
   spmhd::ReachMask rm;
   std::vector<char> keep(c.nloc, 0);
   std::vector<PetscInt> marked;
@@ -93,7 +95,7 @@ void TestMask(const Cloud &c, const std::vector<char> &mark, PetscReal radius, d
     if (mark[p]) marked.push_back(p);
     hall = std::max(hall, c.h[p]);
   }
-  rm.Mark(c.dim, c.nloc, c.x.data(), 3, c.h.data(), 1, marked.data(), (PetscInt)marked.size(), hall, radius, keep.data());
+  rm.Mark(c.dim, c.nloc, c.x.data(), 3, c.h.data(), 1, marked.data(), (PetscInt)marked.size(), hall * hall_factor, radius, keep.data());
   long missed = 0, kept = 0;
   for (PetscInt j = 0; j < c.nloc; ++j) {
     kept += keep[j] != 0;
@@ -130,6 +132,7 @@ int main(int argc, char **argv) {
       mark[p] = in;
     }
     TestMask(c, mark, radius, 0.2, tag + " cluster marks");
+    TestMask(c, mark, radius, 1.0, tag + " cluster marks, h bound 3 times the largest h", 3);
     // A cluster next to the hot bubble: its large-h particles reach the cluster from afar.
     std::fill(mark.begin(), mark.end(), 0);
     for (PetscInt p = 0; p < c.nown; ++p) mark[p] = std::fabs(c.x[3 * p] - 0.62) < 0.03 && std::fabs(c.x[3 * p + 1] - 0.4) < 0.03;
