@@ -442,11 +442,15 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     }
     PetscCall(HaloValid(hmax, disp, &valid, nullptr));
     if (valid) break;
+    // The evaluated particles' h is at t now and serves as the next attempt's guess; an inactive
+    // particle keeps the h and time of its last evaluation (its guess is carried from them again),
+    // and the halo covers the h it shows (hmax).
     for (PetscInt p = 0; p < nown; ++p) {
-      aux[p * lay_.naux + aH] = rows_some_ && !is_active(p) ? xh_[(size_t)kXh * p + 3] : lp_.Q(p, qH);
-      if (!for_output && is_active(p)) aux[p * lay_.naux + aTh] = t_rhs_;  // h is at t now
+      if (!is_active(p)) continue;
+      aux[p * lay_.naux + aH] = lp_.Q(p, qH);
+      if (!for_output) aux[p * lay_.naux + aTh] = t_rhs_;
     }
-    PetscCall(BuildHaloFrom(u, aux));
+    PetscCall(BuildHaloFrom(u, aux, hmax));
   }
   // Equation of state and the viscosity parameter (every owned particle: an inactive one with the
   // density of its last evaluation and its predicted u), then the ghosts get the density results.
