@@ -299,7 +299,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   // stand (rho, h, Omega and the list depend on the positions alone), and only the state, which
   // the closing kick changed, is taken again with what follows from it (EOS, B, the ghosts' rows).
   int keep = for_output && !active && !last_compact_ && nl_valid_ && lp_.nloc == nown + halo_.NumGhosts() && SawPositions(u, nown);
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &keep, 1, MPI_INT, MPI_LAND, comm_));
+  if (for_output) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &keep, 1, MPI_INT, MPI_LAND, comm_));  // (every rank's call is for output or none's)
   last_compact_ = compact;
   // Individual time steps with conduction: its exchange (ForcePass, uimp). The limiter's pairs
   // are those of this pass, if it has a force pass with step bins.
