@@ -172,6 +172,17 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
   PetscInt kmax_block = kmax;
   PetscInt64 tick = 0, nsub_block = 0;
   std::vector<PetscReal> dtlim(n), need, kb(2 * n);  // kb: Rhs::SetStepBins
+  // The predictor of each particle at the coming evaluation, y = y_half + w F outside the position
+  // slots (Rhs::SetPredictor: taken only where the evaluation reads it); pred: this particle's
+  // slots of U hold it (the conduction or the limiter needed them).
+  std::vector<PetscReal> w(n);
+  std::vector<char> pred(n);
+  auto predict = [&](PetscInt p, PetscReal *y, const PetscReal *f) {
+    if (pred[p]) return;
+    for (PetscInt c = 0; c < nv; ++c)
+      if (c < ix || c >= ix + 3) y[p * nv + c] = yh[p * nv + c] + w[p] * f[p * nv + c];
+    pred[p] = 1;
+  };
   PetscLogDouble wall_line;
   PetscCall(PetscTime(&wall_line));
   while (tick < T) {
@@ -183,12 +194,11 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         PetscReal *s = y + p * nv;
-        const PetscReal *h = yh.data() + p * nv, *fp = f + p * nv;
+        const PetscReal *h = yh.data() + p * nv;
         for (PetscInt d = 0; d < dim; ++d) s[ix + d] += dtau * h[iv + d];  // drift with v_half
         // predicted to tnext: y_half + (t - t_i - dt_i/2) F_i (the closing-kick predictor at the step's end)
-        const PetscReal w = 0.5 * (PetscReal)(2 * (tnext - t0[p]) - len[p]) * unit;
-        for (PetscInt c = 0; c < nv; ++c)
-          if (c < ix || c >= ix + 3) s[c] = h[c] + w * fp[c];
+        w[p] = 0.5 * (PetscReal)(2 * (tnext - t0[p]) - len[p]) * unit;
+        pred[p] = 0;
         active[p] = t0[p] + len[p] == tnext ? 1 : 0;
         nact += active[p];
         kb[2 * p] = (PetscReal)k[p];
@@ -197,8 +207,10 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
       }
     }));
     rhs_.SetStepBins(kb.data());
+    rhs_.SetPredictor(yh.data(), w.data());
     const PetscErrorCode ierr = rhs_.ComputeActive(t_block + (PetscReal)tnext * unit, U, F, &active);
-    rhs_.SetStepBins(nullptr);  // (kb is this block's)
+    rhs_.SetStepBins(nullptr);  // (kb, yh and w are this block's)
+    rhs_.SetPredictor(nullptr, nullptr);
     PetscCall(ierr);
     ++nsub_;
     nevals_ += nact;
@@ -228,6 +240,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
       if (!du.empty())
         for (PetscInt p = 0; p < n; ++p) {
           if (du[p] == 0) continue;
+          if (!active[p]) predict(p, y, f);
           y[p * nv + lay.iu] += du[p];
           if (!active[p]) yh[p * nv + lay.iu] += du[p];
         }
@@ -247,6 +260,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
             // the same rates; te closes it with new ones.
             const PetscInt64 d = T >> kneed, te = (tick / d + 1) * d;
             if (te < t0[p] + len[p]) {
+              predict(p, y, f);
               const PetscReal *fp = f + p * nv;
               PetscReal *sp = y + p * nv;
               const PetscReal dtw = (PetscReal)(tick - t0[p]) * unit;  // the step so far

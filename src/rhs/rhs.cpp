@@ -36,15 +36,18 @@ PetscErrorCode Rhs::BuildHalo() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, PetscReal hmax_at_least) {
+PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, PetscReal hmax_at_least, const PetscReal *rates) {
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscInt n;
   PetscCall(store_.LocalSize(&n));
   PetscReal hmax = hmax_at_least, vmax = 0, xabs = 0;
+  const PetscInt nvar = lay_.nvar, iv = lay_.iv;
   for (PetscInt p = 0; p < n; ++p) {
     hmax = std::max(hmax, aux[p * lay_.naux + aH]);
-    const PetscReal *v = s + p * lay_.nvar + lay_.iv;
+    PetscReal v[3];  // the velocity of the evaluation (SetPredictor's, given the rates before it)
+    for (int d = 0; d < 3; ++d)
+      v[d] = pred_yh_ && rates ? pred_yh_[p * nvar + iv + d] + pred_w_[p] * rates[p * nvar + iv + d] : s[p * nvar + iv + d];
     vmax = std::max(vmax, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
     for (int d = 0; d < 3; ++d) xabs = std::max(xabs, std::fabs(s[p * lay_.nvar + lay_.ix + d]));
   }
@@ -154,7 +157,7 @@ PetscErrorCode Rhs::GatherActive(const std::vector<char> &active, const RowSourc
     PetscCall(halo_.ReduceMax(row_need_.data()));
     for (PetscInt p = 0; p < nown; ++p)
       if (row_need_[p])
-        FillOwnedRow(p, src.u + p * nvar, src.aux + p * lay_.naux, src.mass[p], src.flag[p], xh_[(size_t)kXh * p + 3], active[p] != 0);
+        FillOwnedRow(p, src, xh_[(size_t)kXh * p + 3], active[p] != 0);
     for (PetscInt c = lc_.nown; c < lc_.nloc; ++c) {
       const PetscInt p = perm_[c];
       if (p < nown) continue;
@@ -199,15 +202,22 @@ PetscReal Rhs::HGuess(const PetscReal *a, bool act) const {
 // The relative change of h of an inactive particle since its last evaluation, (t - t_h) d ln h/dt.
 PetscReal Rhs::InactiveGrowth(const PetscReal *a) const { return std::clamp((t_rhs_ - a[aTh]) * a[aDlnhDt], -0.2, 0.2); }
 
-// Owned particle p's rows of lp_: its state up and q: m, h, flag and, inactive, the density of its
-// last evaluation carried to t, rho = rho_last (h_last/h)^dim, Omega and alpha_B as they were.
-void Rhs::FillOwnedRow(PetscInt p, const PetscReal *up, const PetscReal *a, PetscReal m, PetscInt flag, PetscReal h, bool act) {
-  std::copy_n(up, lay_.nvar, &lp_.S[p * lay_.nvar]);
+// Owned particle p's rows of lp_: its state (the predictor's where one is set) and q: m, h, flag
+// and, inactive, the density of its last evaluation carried to t, rho = rho_last (h_last/h)^dim,
+// Omega and alpha_B as they were.
+void Rhs::FillOwnedRow(PetscInt p, const RowSource &src, PetscReal h, bool act) {
+  const PetscInt nvar = lay_.nvar, ix = lay_.ix;
+  const PetscReal *up = src.u + p * nvar, *a = src.aux + p * lay_.naux;
+  PetscReal *Sp = &lp_.S[p * nvar];
+  if (pred_yh_) {  // y_half + w F (BlockLeapfrog: the closing-kick predictor)
+    const PetscReal *yh = pred_yh_ + p * nvar, *fp = src.rates + p * nvar, w = pred_w_[p];
+    for (PetscInt c = 0; c < nvar; ++c) Sp[c] = c < ix || c >= ix + 3 ? yh[c] + w * fp[c] : up[c];
+  } else std::copy_n(up, nvar, Sp);
   PetscReal *qp = &lp_.q[p * kNq];
   std::fill_n(qp, kNq, 0.0);
-  qp[qM] = m;
+  qp[qM] = src.mass[p];
   qp[qH] = h;
-  qp[qFlag] = flag;
+  qp[qFlag] = src.flag[p];
   if (act) return;
   qp[qRho] = a[aRho] / IntPow(1 + InactiveGrowth(a), (int)par_.dim);
   qp[qOmega] = a[aOmega];
@@ -321,6 +331,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
   const PetscReal R = kernels::Radius(par_.kernel);
   DensityResult dres;
   bool reused = false;
+  PetscCheck(!pred_yh_ || rates, comm_, PETSC_ERR_ARG_NULL, "a predicted evaluation needs the rates before it");
+  const RowSource src = {u, aux, mass, flag, rates};
   if (keep) {
     for (PetscInt p = 0; p < nown; ++p) std::copy_n(u + p * nvar, nvar, &lp_.S[p * nvar]);
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
@@ -355,7 +367,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       if (rows_some_) {
         PetscReal *xp = &xh_[(size_t)kXh * p];
         xp[0] = up[lay_.ix], xp[1] = up[lay_.ix + 1], xp[2] = up[lay_.ix + 2], xp[3] = h, xp[4] = mass[p];
-      } else FillOwnedRow(p, up, a, mass[p], flag[p], h, act);
+      } else FillOwnedRow(p, src, h, act);
       hmax = std::max(hmax, h);
       PetscReal d2 = 0;
       for (int d = 0; d < 3; ++d) {
@@ -379,7 +391,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (!valid) {
       // Wide enough for the guesses, which may exceed the last h (built from aux alone, the halo
       // would come out the same and the guesses would never fit).
-      PetscCall(BuildHaloFrom(u, aux, hmax));
+      PetscCall(BuildHaloFrom(u, aux, hmax, rates));
       continue;
     }
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
@@ -400,7 +412,6 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       if (!compact) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
     } else lp_.kb.clear();
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-    const RowSource src = {u, aux, mass, flag};
     if (compact) PetscCall(GatherActive(*active, src));
     LocalParticles &L = compact ? lc_ : lp_;
     // Neighbour list and density; rebuild the list while some h outgrows it.
@@ -450,7 +461,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       aux[p * lay_.naux + aH] = lp_.Q(p, qH);
       if (!for_output) aux[p * lay_.naux + aTh] = t_rhs_;
     }
-    PetscCall(BuildHaloFrom(u, aux, hmax));
+    PetscCall(BuildHaloFrom(u, aux, hmax, rates));
   }
   // Equation of state and the viscosity parameter (every owned particle: an inactive one with the
   // density of its last evaluation and its predicted u), then the ghosts get the density results.

@@ -47,6 +47,10 @@ class Rhs {
   // the change of u of each owned particle from the conduction over the steps that end now
   // (ForcePass, uimp), which the caller adds to u at once.
   void SetStepBins(const PetscReal *kb_owned) { kb_owned_ = kb_owned; }
+  // Individual time steps: the coming evaluation takes each owned particle's slots other than its
+  // position as yh + w F (yh: the state after its opening kick, w: per particle, F: the rates Vec
+  // before the evaluation), so that the caller drifts the positions only (null: from U).
+  void SetPredictor(const PetscReal *yh, const PetscReal *w) { pred_yh_ = yh, pred_w_ = w; }
   const std::vector<PetscReal> &UExchange() const { return uimp_; }
   // The same with the halo first rebuilt from U (a caller's state that the halo may not cover).
   PetscErrorCode ComputeFresh(PetscReal t, Vec U, Vec F);
@@ -57,8 +61,9 @@ class Rhs {
   PetscErrorCode PrepareAt(Vec U);
   // Halo for the particles as they are in the swarm (after a migration or a restart).
   PetscErrorCode BuildHalo();
-  // hmax_at_least: a local h the halo must also cover (the h guesses of an evaluation).
-  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux, PetscReal hmax_at_least = 0);
+  // hmax_at_least: a local h the halo must also cover (the h guesses of an evaluation); rates: the
+  // rates before the evaluation, whose velocities are then the predictor's (SetPredictor).
+  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux, PetscReal hmax_at_least = 0, const PetscReal *rates = nullptr);
   // -mhd_smooth_every: B <- kernel average of B on the swarm state.
   PetscErrorCode SmoothMagneticField();
 
@@ -106,13 +111,14 @@ class Rhs {
   struct RowSource {
     const PetscReal *u, *aux, *mass;
     const PetscInt *flag;
+    const PetscReal *rates;  // the rates before the evaluation (SetPredictor)
   };
   PetscErrorCode GatherActive(const std::vector<char> &active, const RowSource &src);
   void CopyActive(bool to_lp, bool fields = false);
   PetscErrorCode SyncGhostQ(const std::vector<char> *active, const RowSource &src);
   PetscReal HGuess(const PetscReal *a, bool act) const;
   PetscReal InactiveGrowth(const PetscReal *a) const;
-  void FillOwnedRow(PetscInt p, const PetscReal *up, const PetscReal *a, PetscReal m, PetscInt flag, PetscReal h, bool act);
+  void FillOwnedRow(PetscInt p, const RowSource &src, PetscReal h, bool act);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
@@ -139,6 +145,7 @@ class Rhs {
   std::vector<PetscInt> perm_;
   std::vector<PetscReal> rates_c_, dt_each_;
   const PetscReal *kb_owned_ = nullptr;   // SetStepBins
+  const PetscReal *pred_yh_ = nullptr, *pred_w_ = nullptr;  // SetPredictor
   SupportPairs support_;                  // the last force pass's pairs (with step bins: NeighbourBinBound)
   std::vector<PetscReal> uimp_, uimp_c_;  // UExchange (lp_ slots, then owned), and the active set's
   ReachMask reach_;                       // which particles of lp_ the active set needs
