@@ -178,9 +178,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
   std::vector<PetscReal> w(n);
   std::vector<char> pred(n);
   auto predict = [&](PetscInt p, PetscReal *y, const PetscReal *f) {
-    if (pred[p]) return;
-    for (PetscInt c = 0; c < nv; ++c)
-      if (c < ix || c >= ix + 3) y[p * nv + c] = yh[p * nv + c] + w[p] * f[p * nv + c];
+    if (!pred[p]) Rhs::Predict(lay, &yh[p * nv], w[p], f + p * nv, y + p * nv);
     pred[p] = 1;
   };
   PetscLogDouble wall_line;

@@ -206,13 +206,11 @@ PetscReal Rhs::InactiveGrowth(const PetscReal *a) const { return std::clamp((t_r
 // and, inactive, the density of its last evaluation carried to t, rho = rho_last (h_last/h)^dim,
 // Omega and alpha_B as they were.
 void Rhs::FillOwnedRow(PetscInt p, const RowSource &src, PetscReal h, bool act) {
-  const PetscInt nvar = lay_.nvar, ix = lay_.ix;
+  const PetscInt nvar = lay_.nvar;
   const PetscReal *up = src.u + p * nvar, *a = src.aux + p * lay_.naux;
   PetscReal *Sp = &lp_.S[p * nvar];
-  if (pred_yh_) {  // y_half + w F (BlockLeapfrog: the closing-kick predictor)
-    const PetscReal *yh = pred_yh_ + p * nvar, *fp = src.rates + p * nvar, w = pred_w_[p];
-    for (PetscInt c = 0; c < nvar; ++c) Sp[c] = c < ix || c >= ix + 3 ? yh[c] + w * fp[c] : up[c];
-  } else std::copy_n(up, nvar, Sp);
+  std::copy_n(up, nvar, Sp);
+  if (pred_yh_) Predict(lay_, pred_yh_ + p * nvar, pred_w_[p], src.rates + p * nvar, Sp);  // BlockLeapfrog's closing-kick predictor
   PetscReal *qp = &lp_.q[p * kNq];
   std::fill_n(qp, kNq, 0.0);
   qp[qM] = src.mass[p];

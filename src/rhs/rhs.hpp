@@ -51,6 +51,11 @@ class Rhs {
   // position as yh + w F (yh: the state after its opening kick, w: per particle, F: the rates Vec
   // before the evaluation), so that the caller drifts the positions only (null: from U).
   void SetPredictor(const PetscReal *yh, const PetscReal *w) { pred_yh_ = yh, pred_w_ = w; }
+  // The predictor of one particle into y: y_c = yh_c + w f_c on every slot but the position's.
+  static void Predict(const StateLayout &lay, const PetscReal *yh, PetscReal w, const PetscReal *f, PetscReal *y) {
+    for (PetscInt c = 0; c < lay.nvar; ++c)
+      if (c < lay.ix || c >= lay.ix + 3) y[c] = yh[c] + w * f[c];
+  }
   const std::vector<PetscReal> &UExchange() const { return uimp_; }
   // The same with the halo first rebuilt from U (a caller's state that the halo may not cover).
   PetscErrorCode ComputeFresh(PetscReal t, Vec U, Vec F);
