@@ -1,5 +1,6 @@
 // Ghost particles: copies of other ranks' particles and periodic images within `width` of this
-// rank's DMDA block, through one PetscSF (roots: owned particles, leaves: ghost slots appended
+// rank's DMDA block (or within each particle's own reach, and the reach of the few wide particles
+// near it: Build with reaches), through one PetscSF (roots: owned particles, leaves: ghost slots appended
 // after the owned ones in the local work arrays, one leaf per image with its shift). Built once
 // per migration (or when a step outgrows it) and reused by every pass of every RHS evaluation.
 #pragma once
@@ -20,8 +21,16 @@ class Halo {
   Halo &operator=(const Halo &) = delete;
   ~Halo();
 
-  // x: owned positions with stride `stride` (first 3 reals of each record).
+  // x: owned positions with stride `stride` (first 3 reals of each record). Every image of an
+  // owned particle within `width` of another rank's block (or of this one's, for a periodic image).
   PetscErrorCode Build(const ParticleStore &store, PetscInt nown, const PetscReal *x, PetscInt stride, PetscReal width);
+  // The same with a reach per owned particle (reach[p] >= rwide): p's image goes to rank r when
+  // it lies within reach[p] of r's block, or within the reach of a wide particle of r (one with a
+  // reach above rwide, whose sphere leaves its own block). So a pair of particles closer than the
+  // larger of their two reaches always finds each other, and a halo set by a few particles of
+  // large h (a hot bubble, a void) is wide only around them.
+  PetscErrorCode Build(const ParticleStore &store, PetscInt nown, const PetscReal *x, PetscInt stride, const PetscReal *reach,
+                       PetscReal rwide);
   // Fill ghost records (k reals each) of `local` (size (nown + nghost) * k) from the owned ones.
   // If shift_offset >= 0, the ghost's periodic shift is added to reals [shift_offset, +3).
   PetscErrorCode Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const;
@@ -39,7 +48,8 @@ class Halo {
   PetscErrorCode ReduceSum(PetscReal *local) const;
   PetscInt NumOwned() const { return nown_; }
   PetscInt NumGhosts() const { return nghost_; }
-  PetscReal Width() const { return width_; }
+  PetscReal Width() const { return width_; }  // the largest reach
+  PetscInt NumWide() const { return nwide_; }  // wide particles of all ranks (Build with reaches)
   const std::array<PetscReal, 3> &Shift(PetscInt g) const { return shift_[g]; }
 
  private:
@@ -53,6 +63,7 @@ class Halo {
   std::vector<PetscInt> sel_;       // and their numbers
   PetscInt nown_ = 0, nghost_ = 0;
   PetscReal width_ = 0;
+  PetscInt nwide_ = 0;
   std::vector<std::array<PetscReal, 3>> shift_;
   mutable std::map<PetscInt, MPI_Datatype> units_;
   mutable std::vector<PetscInt> leaf_;  // ReduceMax's copy of the leaves

@@ -23,8 +23,8 @@
 
 namespace spmhd {
 
-// Halo wide enough for the kernel support at the largest h (with the list skin) plus the
-// distance two particles can close during the coming step.
+// Halo for the kernel support of each particle's h (with the list skin) plus the distance two
+// particles can close during the coming steps (BuildHaloFrom).
 PetscErrorCode Rhs::BuildHalo() {
   PetscFunctionBegin;
   SwarmField<PetscReal> s, aux;
@@ -36,33 +36,52 @@ PetscErrorCode Rhs::BuildHalo() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, PetscReal hmax_at_least, const PetscReal *rates) {
+PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, const PetscReal *hcov, PetscInt hstride, const PetscReal *rates) {
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscInt n;
   PetscCall(store_.LocalSize(&n));
-  PetscReal hmax = hmax_at_least, vmax = 0, xabs = 0;
+  PetscReal hmax = 0, vmax = 0, xabs = 0;
   const PetscInt nvar = lay_.nvar, iv = lay_.iv;
+  std::vector<PetscReal> &hc = halo_reach_;  // first the h each particle's reach covers, then the reach
+  ResizeTight(hc, n);
   for (PetscInt p = 0; p < n; ++p) {
-    hmax = std::max(hmax, aux[p * lay_.naux + aH]);
+    hc[p] = std::max(aux[p * lay_.naux + aH], hcov ? hcov[p * hstride] : 0.0);
+    hmax = std::max(hmax, hc[p]);
     PetscReal v[3];  // the velocity of the evaluation (SetPredictor's, given the rates before it)
     for (int d = 0; d < 3; ++d)
       v[d] = pred_yh_ && rates ? pred_yh_[p * nvar + iv + d] + pred_w_[p] * rates[p * nvar + iv + d] : s[p * nvar + iv + d];
     vmax = std::max(vmax, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
     for (int d = 0; d < 3; ++d) xabs = std::max(xabs, std::fabs(s[p * lay_.nvar + lay_.ix + d]));
   }
-  PetscReal loc[4] = {hmax, vmax, Excursion(s, n), xabs}, glob[4];
-  PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_REAL, MPI_MAX, comm_));
+  PetscReal hmed = 0;  // this rank's median h (the largest of the ranks' sets the wide threshold)
+  if (n) {
+    std::vector<PetscReal> hs(hc.begin(), hc.end());
+    std::nth_element(hs.begin(), hs.begin() + n / 2, hs.end());
+    hmed = hs[n / 2];
+  }
+  PetscReal loc[5] = {hmax, vmax, Excursion(s, n), xabs, hmed}, glob[5];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 5, MPIU_REAL, MPI_MAX, comm_));
   const PetscReal R = kernels::Radius(par_.kernel);
   // Particles that strayed out of their rank's block (migration waits for -migrate_margin) need
   // their neighbours that much farther out.
   halo_excursion_ = glob[2];
-  // Wide enough for the support with the list skin, the closing of two particles over the steps
-  // the halo is to serve, and the excursion.
-  // (and twice the rounding bound of the single-precision positions HaloValid compares with)
-  const PetscReal width = R * (1 + par_.skin) * glob[0] * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + halo_excursion_ + 4 * glob[3] * FLT_EPSILON;
-  PetscCall(halo_.Build(store_, n, s, lay_.nvar, width));
-  PetscCall(PetscInfo(nullptr, "halo: %" PetscInt_FMT " ghosts for %" PetscInt_FMT " owned particles, width %g (largest h %g)\n", halo_.NumGhosts(), n, (double)width, (double)glob[0]));
+  // The reach of a particle of smoothing length h: the support with the list skin and 10% growth,
+  // the closing of two particles over the steps the halo is to serve, and the excursion (and
+  // twice the rounding bound of the single-precision positions HaloValid compares with).
+  auto reach = [&](PetscReal h) {
+    return R * (1 + par_.skin) * h * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + halo_excursion_ + 4 * glob[3] * FLT_EPSILON;
+  };
+  // Every particle reaches at least as far as one of 1.25 times the median h; those beyond
+  // (hot, rarefied gas: a blast's interior) are the halo's wide particles, with their own reach.
+  // Where no h exceeds that, the halo is uniform: the width of the largest h.
+  const PetscReal hthr = std::min(1.25 * glob[4], glob[0]), rthr = reach(hthr);
+  halo_uniform_ = hthr >= glob[0];
+  for (PetscInt p = 0; p < n; ++p) hc[p] = halo_uniform_ ? rthr : std::max(reach(hc[p]), rthr);
+  if (halo_uniform_) PetscCall(halo_.Build(store_, n, s, lay_.nvar, rthr));
+  else PetscCall(halo_.Build(store_, n, s, lay_.nvar, hc.data(), rthr));
+  PetscCall(PetscInfo(nullptr, "halo: %" PetscInt_FMT " ghosts for %" PetscInt_FMT " owned particles, width %g (largest h %g; %" PetscInt_FMT " wide particles, h above %g)\n",
+                      halo_.NumGhosts(), n, (double)halo_.Width(), (double)glob[0], halo_.NumWide(), (double)hthr));
   ++nhalo_builds_;
   nl_valid_ = PETSC_FALSE;  // ghost slots changed: the next pass builds a fresh neighbour list
   prep_id_ = -1;
@@ -91,15 +110,20 @@ PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
 
 // The halo still covers every interaction when the halo width exceeds the largest support
 // plus twice the largest displacement since it was built (plus the excursion it was built for);
-// hmax_local and disp: this rank's largest h and displacement.
-PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite) {
+// with wide particles, when every particle's reach exceeds its own support by as much (its slack,
+// HaloSlack). hmax_local, slack_local and disp: this rank's largest h, smallest slack and largest
+// displacement.
+PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal slack_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite) {
   PetscFunctionBegin;
-  // The third entry: some owned state holds a non-finite value (*nonfinite on entry, this rank).
-  PetscReal loc[3] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0}, glob[3];
-  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPIU_REAL, MPI_MAX, comm_));
+  // The third entry: some owned state holds a non-finite value (*nonfinite on entry, this rank);
+  // the fourth: minus the smallest slack (HaloSlack) of an owned particle.
+  PetscReal loc[4] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0, -slack_local}, glob[4];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_REAL, MPI_MAX, comm_));
   if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
-  const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
-  *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
+  if (halo_uniform_) {
+    const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
+    *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
+  } else *valid = 2 * glob[0] + halo_excursion_ <= -glob[3] ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
 }
 
@@ -352,6 +376,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     // position, h and m of each (xh_), and the rows of the particles that the active set reads
     // come in GatherActive.
     PetscReal hmax = 0, hmax_inactive = 0, disp2 = 0, xabs = 0;
+    PetscReal slack = PETSC_MAX_REAL, slack_inactive = PETSC_MAX_REAL;  // (HaloSlack: a halo with wide particles)
+    const bool slacks = !halo_uniform_;
     PetscBool valid, nonfinite = PETSC_FALSE;
     if (rows_some_) ResizeTight(xh_, (size_t)kXh * lp_.nloc);
     for (PetscInt p = 0; p < nown; ++p) {
@@ -362,6 +388,11 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       const bool act = is_active(p);
       const PetscReal h = for_output ? a[aH] : HGuess(a, act);
       if (!act) hmax_inactive = std::max(hmax_inactive, h);
+      if (slacks) {
+        const PetscReal sl = HaloSlack(p, h);
+        slack = std::min(slack, sl);
+        if (!act) slack_inactive = std::min(slack_inactive, sl);
+      }
       if (rows_some_) {
         PetscReal *xp = &xh_[(size_t)kXh * p];
         xp[0] = up[lay_.ix], xp[1] = up[lay_.ix + 1], xp[2] = up[lay_.ix + 2], xp[3] = h, xp[4] = mass[p];
@@ -378,7 +409,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
     // x_halo_ holds the positions to a relative 2^-24: the displacement is known to sqrt(3) |x| 2^-24
     const PetscReal disp = std::sqrt(disp2) + 2 * xabs * FLT_EPSILON;
-    PetscCall(HaloValid(hmax, disp, &valid, attempt == 0 ? &nonfinite : nullptr));
+    PetscCall(HaloValid(hmax, slack, disp, &valid, attempt == 0 ? &nonfinite : nullptr));
     if (nonfinite) {
       // No neighbour search or density pass can take a non-finite state: the rates carry the
       // non-finite values on (the state guard stops the run after the step, naming the particle),
@@ -389,7 +420,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (!valid) {
       // Wide enough for the guesses, which may exceed the last h (built from aux alone, the halo
       // would come out the same and the guesses would never fit).
-      PetscCall(BuildHaloFrom(u, aux, hmax, rates));
+      if (rows_some_) PetscCall(BuildHaloFrom(u, aux, xh_.data() + 3, kXh, rates));
+      else PetscCall(BuildHaloFrom(u, aux, lp_.q.data() + qH, kNq, rates));
       continue;
     }
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
@@ -444,22 +476,33 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     }
     if (compact) {  // only the active particles' h changed
       hmax = hmax_inactive;
-      for (PetscInt c = 0; c < lc_.nown; ++c) hmax = std::max(hmax, lc_.Q(c, qH));
+      slack = slack_inactive;
+      for (PetscInt c = 0; c < lc_.nown; ++c) {
+        hmax = std::max(hmax, lc_.Q(c, qH));
+        if (slacks) slack = std::min(slack, HaloSlack(perm_[c], lc_.Q(c, qH)));
+      }
     } else {
       hmax = 0;
-      for (PetscInt p = 0; p < nown; ++p) hmax = std::max(hmax, lp_.Q(p, qH));
+      slack = PETSC_MAX_REAL;
+      for (PetscInt p = 0; p < nown; ++p) {
+        hmax = std::max(hmax, lp_.Q(p, qH));
+        if (slacks) slack = std::min(slack, HaloSlack(p, lp_.Q(p, qH)));
+      }
     }
-    PetscCall(HaloValid(hmax, disp, &valid, nullptr));
+    PetscCall(HaloValid(hmax, slack, disp, &valid, nullptr));
     if (valid) break;
     // The evaluated particles' h is at t now and serves as the next attempt's guess; an inactive
     // particle keeps the h and time of its last evaluation (its guess is carried from them again),
-    // and the halo covers the h it shows (hmax).
+    // and the halo covers the h it shows (its guess: xh_ with rows_some_, else its row of lp_).
     for (PetscInt p = 0; p < nown; ++p) {
       if (!is_active(p)) continue;
       aux[p * lay_.naux + aH] = lp_.Q(p, qH);
       if (!for_output) aux[p * lay_.naux + aTh] = t_rhs_;
     }
-    PetscCall(BuildHaloFrom(u, aux, hmax, rates));
+    if (rows_some_) {
+      for (PetscInt c = 0; c < lc_.nown; ++c) xh_[(size_t)kXh * perm_[c] + 3] = lc_.Q(c, qH);
+      PetscCall(BuildHaloFrom(u, aux, xh_.data() + 3, kXh, rates));
+    } else PetscCall(BuildHaloFrom(u, aux, lp_.q.data() + qH, kNq, rates));
   }
   // Equation of state and the viscosity parameter (every owned particle: an inactive one with the
   // density of its last evaluation and its predicted u), then the ghosts get the density results.

@@ -66,9 +66,11 @@ class Rhs {
   PetscErrorCode PrepareAt(Vec U);
   // Halo for the particles as they are in the swarm (after a migration or a restart).
   PetscErrorCode BuildHalo();
-  // hmax_at_least: a local h the halo must also cover (the h guesses of an evaluation); rates: the
-  // rates before the evaluation, whose velocities are then the predictor's (SetPredictor).
-  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux, PetscReal hmax_at_least = 0, const PetscReal *rates = nullptr);
+  // hcov (stride hstride, one per owned particle): an h the halo must also cover, beside aux's (the
+  // h guesses of an evaluation); rates: the rates before the evaluation, whose velocities are then
+  // the predictor's (SetPredictor).
+  PetscErrorCode BuildHaloFrom(const PetscReal *state, const PetscReal *aux, const PetscReal *hcov = nullptr, PetscInt hstride = 1,
+                               const PetscReal *rates = nullptr);
   // -mhd_smooth_every: B <- kernel average of B on the swarm state.
   PetscErrorCode SmoothMagneticField();
 
@@ -124,7 +126,8 @@ class Rhs {
   PetscReal HGuess(const PetscReal *a, bool act) const;
   PetscReal InactiveGrowth(const PetscReal *a) const;
   void FillOwnedRow(PetscInt p, const RowSource &src, PetscReal h, bool act);
-  PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
+  PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal slack_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
+  PetscReal HaloSlack(PetscInt p, PetscReal h) const { return halo_reach_[p] - kernels::Radius(par_.kernel) * (1 + par_.skin) * h; }
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
   PetscErrorCode BuildNeighbours(const LocalParticles &L);
@@ -168,6 +171,11 @@ class Rhs {
   std::vector<PetscInt> bin_need_; // and their bounds
   std::vector<PetscInt> bin_kc_, bin_needc_;  // their k - gap and bounds, in its order
   std::vector<float> x_halo_;            // owned positions when the halo was built (single precision: a drift test only)
+  // The reach of each owned particle in the halo (Halo::Build): a pair stays covered while each of
+  // its particles' R (1 + skin) h plus twice the largest displacement stays within the particle's
+  // reach (HaloSlack); uniform: every reach is the width of the largest h.
+  std::vector<PetscReal> halo_reach_;
+  bool halo_uniform_ = true;
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
   std::vector<PetscReal> divB_last_;
   PetscBool divB_valid_ = PETSC_FALSE;

@@ -9,7 +9,12 @@
 //    id summed over the ranks), after a Bcast of one real (the unit PetscSF must not reuse for the
 //    sum: the MPI_ERR_OP of a contiguous type);
 //  - Select (every other ghost): Bcast, its shift, ReduceSum and ReduceMax touch only the selected
-//    ghosts, and SelectAll returns to every ghost.
+//    ghosts, and SelectAll returns to every ghost;
+//  - a reach per particle (a wide bubble of reach 0.3 around (0.5, 0.5, 0.35) in particles of
+//    reach 0.08): every lattice image closer to one of this rank's particles than the larger of
+//    their two reaches is a ghost here (none missed), and every ghost lies within its own reach of
+//    this rank's box or within the reach of one of this rank's wide particles (none superfluous),
+//    so that the halo is narrow away from the bubble.
 #include "parallel/halo.hpp"
 
 #include <petscsys.h>
@@ -35,6 +40,17 @@ void Position(PetscInt64 id, PetscReal x[3]) {
   x[0] = (i + 0.5) / kN, x[1] = (j + 0.5) / kN, x[2] = (k + 0.5) / kN;
 }
 
+// The reach of particle id in the test of a reach per particle: a wide bubble in narrow particles.
+constexpr PetscReal kReachSmall = 0.08;
+PetscReal Reach(PetscInt64 id) {
+  PetscReal x[3];
+  Position(id, x);
+  const PetscReal c[3] = {0.5, 0.5, 0.35};
+  PetscReal d2 = 0;
+  for (int d = 0; d < 3; ++d) d2 += (x[d] - c[d]) * (x[d] - c[d]);
+  return d2 < 0.2 * 0.2 ? 0.3 : kReachSmall;
+}
+
 PetscReal BoxDistance(const PetscReal y[3], const PetscReal lo[3], const PetscReal hi[3]) {
   PetscReal d2 = 0;
   for (int d = 0; d < 3; ++d) {
@@ -42,6 +58,30 @@ PetscReal BoxDistance(const PetscReal y[3], const PetscReal lo[3], const PetscRe
     d2 += e * e;
   }
   return std::sqrt(d2);
+}
+
+// fn(id, y, self) for every particle id and each of its 27 lattice images y (self: no shift).
+template <class Fn>
+void ForEachImage(PetscInt64 N, Fn fn) {
+  for (PetscInt64 id = 0; id < N; ++id) {
+    PetscReal x[3];
+    Position(id, x);
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b)
+        for (int c = -1; c <= 1; ++c) {
+          const PetscReal y[3] = {x[0] + a, x[1] + b, x[2] + c};
+          fn(id, y, a == 0 && b == 0 && c == 0);
+        }
+  }
+}
+
+// Some ghost row (x, y, z, id; after the n owned rows) is particle id at y.
+bool HasGhost(const std::vector<PetscReal> &row, PetscInt n, PetscInt ng, PetscInt64 id, const PetscReal y[3]) {
+  for (PetscInt g = 0; g < ng; ++g) {
+    const PetscReal *r = &row[4 * (n + g)];
+    if ((PetscInt64)r[3] == id && r[0] == y[0] && r[1] == y[1] && r[2] == y[2]) return true;
+  }
+  return false;
 }
 
 PetscErrorCode Run(MPI_Comm comm) {
@@ -107,23 +147,11 @@ PetscErrorCode Run(MPI_Comm comm) {
   Check(outside == 0, tag + ": every ghost lies within the width of the rank's box (" + std::to_string(outside) + " outside)");
   // Every lattice image well within the width is a ghost here (or one of the rank's own particles).
   long missed = 0;
-  for (PetscInt64 id = 0; id < N; ++id) {
-    PetscReal x[3];
-    Position(id, x);
-    for (int a = -1; a <= 1; ++a)
-      for (int b = -1; b <= 1; ++b)
-        for (int c = -1; c <= 1; ++c) {
-          const PetscReal y[3] = {x[0] + a, x[1] + b, x[2] + c};
-          const PetscReal dist = BoxDistance(y, lo, hi);
-          if (dist >= 0.9 * kWidth || (a == 0 && b == 0 && c == 0 && dist == 0)) continue;
-          bool found = false;
-          for (PetscInt g = 0; g < ng && !found; ++g) {
-            const PetscReal *r = &row[4 * (n + g)];
-            found = (PetscInt64)r[3] == id && r[0] == y[0] && r[1] == y[1] && r[2] == y[2];
-          }
-          missed += !found;
-        }
-  }
+  ForEachImage(N, [&](PetscInt64 id, const PetscReal y[3], bool self) {
+    const PetscReal dist = BoxDistance(y, lo, hi);
+    if (dist >= 0.9 * kWidth || (self && dist == 0)) return;
+    missed += !HasGhost(row, n, ng, id, y);
+  });
   Check(missed == 0, tag + ": every lattice image within 0.9 of the width is a ghost (" + std::to_string(missed) + " missed)");
   Check(ng > 0, tag + ": the halo holds ghosts");
 
@@ -183,6 +211,46 @@ PetscErrorCode Run(MPI_Comm comm) {
   long badall = 0;
   for (PetscInt p = 0; p < n; ++p) badall += sum[p] != count[ids[p]];
   Check(badall == 0, tag + ": after SelectAll, ReduceSum takes every ghost again (" + std::to_string(badall) + " wrong)");
+
+  // A reach per particle.
+  {
+    std::vector<PetscReal> reach(n);
+    for (PetscInt p = 0; p < n; ++p) reach[p] = Reach(ids[p]);
+    spmhd::Halo hr;
+    PetscCall(hr.Build(store, n, xs.data(), 3, reach.data(), kReachSmall));
+    const PetscInt ngr = hr.NumGhosts(), nlr = n + ngr;
+    std::vector<PetscReal> rr(4 * (size_t)nlr, -1.0);
+    for (PetscInt p = 0; p < n; ++p) std::copy(&row[4 * p], &row[4 * p + 4], &rr[4 * p]);
+    PetscCall(hr.Bcast(4, rr.data(), 0));
+    long missing = 0, extra = 0;
+    ForEachImage(N, [&](PetscInt64 id, const PetscReal y[3], bool self) {
+      bool owned_here = false, pairs = false;
+      for (PetscInt p = 0; p < n; ++p) {
+        if (ids[p] == id && self) {
+          owned_here = true;
+          continue;
+        }
+        PetscReal d2 = 0;
+        for (int d = 0; d < 3; ++d) d2 += (xs[3 * p + d] - y[d]) * (xs[3 * p + d] - y[d]);
+        pairs = pairs || std::sqrt(d2) < 0.999 * std::max(reach[p], Reach(id));
+      }
+      if (pairs && !owned_here) missing += !HasGhost(rr, n, ngr, id, y);
+    });
+    for (PetscInt g = 0; g < ngr; ++g) {
+      const PetscReal *r = &rr[4 * (n + g)];
+      bool ok = BoxDistance(r, lo, hi) < Reach((PetscInt64)r[3]);
+      for (PetscInt p = 0; p < n && !ok; ++p) {
+        if (reach[p] <= kReachSmall) continue;
+        PetscReal d2 = 0;
+        for (int d = 0; d < 3; ++d) d2 += (xs[3 * p + d] - r[d]) * (xs[3 * p + d] - r[d]);
+        ok = std::sqrt(d2) < reach[p];
+      }
+      extra += !ok;
+    }
+    Check(missing == 0, tag + ": with a reach per particle, every image closer to a particle here than the larger reach is a ghost (" + std::to_string(missing) + " missed)");
+    Check(extra == 0, tag + ": with a reach per particle, every ghost is within its reach of the box or of a wide particle here (" + std::to_string(extra) + " superfluous)");
+    Check(ngr < ng, tag + ": the halo with reaches (" + std::to_string(ngr) + " ghosts) is narrower than the uniform one of width 0.2 (" + std::to_string(ng) + ")");
+  }
   PetscCall(store.Destroy());
   PetscFunctionReturn(0);
 }
