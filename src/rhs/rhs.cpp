@@ -363,6 +363,8 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(halo_.Bcast(nvar, lp_.S.data(), lay_.ix));
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
   }
+  // A new halo for the h each owned particle shows (its guess: xh_ with rows_some_, else its row of lp_).
+  auto rebuild_halo = [&]() { return rows_some_ ? BuildHaloFrom(u, aux, xh_.data() + 3, kXh, rates) : BuildHaloFrom(u, aux, lp_.q.data() + qH, kNq, rates); };
   for (int attempt = 0; !keep; ++attempt) {
     if (attempt > 0) PetscCall(HDiverges(attempt, -1));  // -1: counting halo rebuilds
     lp_.nown = nown;
@@ -420,8 +422,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (!valid) {
       // Wide enough for the guesses, which may exceed the last h (built from aux alone, the halo
       // would come out the same and the guesses would never fit).
-      if (rows_some_) PetscCall(BuildHaloFrom(u, aux, xh_.data() + 3, kXh, rates));
-      else PetscCall(BuildHaloFrom(u, aux, lp_.q.data() + qH, kNq, rates));
+      PetscCall(rebuild_halo());
       continue;
     }
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
@@ -493,16 +494,15 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (valid) break;
     // The evaluated particles' h is at t now and serves as the next attempt's guess; an inactive
     // particle keeps the h and time of its last evaluation (its guess is carried from them again),
-    // and the halo covers the h it shows (its guess: xh_ with rows_some_, else its row of lp_).
+    // and the halo covers the h it shows.
     for (PetscInt p = 0; p < nown; ++p) {
       if (!is_active(p)) continue;
       aux[p * lay_.naux + aH] = lp_.Q(p, qH);
       if (!for_output) aux[p * lay_.naux + aTh] = t_rhs_;
     }
-    if (rows_some_) {
+    if (rows_some_)
       for (PetscInt c = 0; c < lc_.nown; ++c) xh_[(size_t)kXh * perm_[c] + 3] = lc_.Q(c, qH);
-      PetscCall(BuildHaloFrom(u, aux, xh_.data() + 3, kXh, rates));
-    } else PetscCall(BuildHaloFrom(u, aux, lp_.q.data() + qH, kNq, rates));
+    PetscCall(rebuild_halo());
   }
   // Equation of state and the viscosity parameter (every owned particle: an inactive one with the
   // density of its last evaluation and its predicted u), then the ghosts get the density results.
