@@ -18,6 +18,9 @@ PetscErrorCode RegisterLogEvents() {
   PetscCall(PetscLogEventRegister("SpmhdOutput", cid, &ev.output));
   PetscCall(PetscLogEventRegister("SpmhdResistAsm", cid, &ev.resist_assemble));
   PetscCall(PetscLogEventRegister("SpmhdResistSolve", cid, &ev.resist_solve));
+  PetscCall(PetscLogEventRegister("SpmhdActiveSet", cid, &ev.active_set));
+  PetscCall(PetscLogEventRegister("SpmhdSubstep", cid, &ev.substep));
+  PetscCall(PetscLogEventRegister("SpmhdLimiter", cid, &ev.limiter));
   PetscCall(PetscLogStageRegister("SPMHD implicit", &ev.stage_resist));
   PetscCall(PetscLogStageRegister("SPMHD neighbours", &ev.stage_neighbours));
   PetscCall(PetscLogStageRegister("SPMHD density", &ev.stage_density));

@@ -5,6 +5,7 @@
 
 #include <petsctime.h>
 
+#include "core/events.hpp"
 #include "core/guards.hpp"
 
 namespace spmhd {
@@ -189,6 +190,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &tnext, 1, MPIU_INT64, MPI_MIN, m_.comm));
     const PetscReal dtau = (PetscReal)(tnext - tick) * unit;
     PetscInt64 nact = 0;
+    PetscCall(PetscLogEventBegin(ev.substep, 0, 0, 0, 0));
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         PetscReal *s = y + p * nv;
@@ -204,6 +206,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
         if (active[p]) ++per_bin_[k[p]];
       }
     }));
+    PetscCall(PetscLogEventEnd(ev.substep, 0, 0, 0, 0));
     rhs_.SetStepBins(kb.data());
     rhs_.SetPredictor(yh.data(), w.data());
     const PetscErrorCode ierr = rhs_.ComputeActive(t_block + (PetscReal)tnext * unit, U, F, &active);
@@ -214,6 +217,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     nevals_ += nact;
     tick = tnext;
     // closing kick of the evaluated particles and their new bins
+    PetscCall(PetscLogEventBegin(ev.substep, 0, 0, 0, 0));
     {
       SwarmField<PetscReal> aux;
       PetscCall(aux.Get(m_.store.swarm, fields::kAux));
@@ -243,10 +247,14 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
           if (!active[p]) yh[p * nv + lay.iu] += du[p];
         }
     }));
+    PetscCall(PetscLogEventEnd(ev.substep, 0, 0, 0, 0));
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPIU_INT, MPI_MAX, m_.comm));
     PetscCheck(!bad, m_.comm, PETSC_ERR_FP, "individual time steps: a particle needs a step below dt_max/2^%d = %g at t = %g", kTickBits,
                (double)std::ldexp(dt, -kTickBits), (double)(t_block + (PetscReal)tick * unit));
+    PetscCall(PetscLogEventBegin(ev.limiter, 0, 0, 0, 0));
     if (limiter_) PetscCall(Limit(k, &need, 2.0));
+    PetscCall(PetscLogEventEnd(ev.limiter, 0, 0, 0, 0));
+    PetscCall(PetscLogEventBegin(ev.substep, 0, 0, 0, 0));
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         if (limiter_ && need[p] > k[p]) {
@@ -282,6 +290,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     for (PetscInt p = 0; p < n; ++p) kmax = std::max(kmax, k[p]);
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));
     kmax_block = std::max(kmax_block, kmax);
+    PetscCall(PetscLogEventEnd(ev.substep, 0, 0, 0, 0));
     rhs_.SetStepHint(std::ldexp(dt, -(int)kmax));
     ++nsub_block;
     PetscLogDouble now;

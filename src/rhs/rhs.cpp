@@ -443,7 +443,11 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       if (!compact) PetscCall(halo_.Bcast(2, lp_.kb.data(), -1));
     } else lp_.kb.clear();
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
-    if (compact) PetscCall(GatherActive(*active, src));
+    if (compact) {
+      PetscCall(PetscLogEventBegin(ev.active_set, 0, 0, 0, 0));
+      PetscCall(GatherActive(*active, src));
+      PetscCall(PetscLogEventEnd(ev.active_set, 0, 0, 0, 0));
+    }
     LocalParticles &L = compact ? lc_ : lp_;
     // Neighbour list and density; rebuild the list while some h outgrows it.
     PetscInt64 outgrown = 0;
