@@ -65,18 +65,19 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, cons
   const PetscReal R = kernels::Radius(par_.kernel);
   // Particles that strayed out of their rank's block (migration waits for -migrate_margin) need
   // their neighbours that much farther out.
-  halo_excursion_ = glob[2];
+  const PetscReal exc = glob[2];
   // The reach of a particle of smoothing length h: the support with the list skin and 10% growth,
-  // the closing of two particles over the steps the halo is to serve, and the excursion (and
+  // the displacement over the steps the halo is to serve (HaloValid), and the excursion (and
   // twice the rounding bound of the single-precision positions HaloValid compares with).
   auto reach = [&](PetscReal h) {
-    return R * (1 + par_.skin) * h * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + halo_excursion_ + 4 * glob[3] * FLT_EPSILON;
+    return R * (1 + par_.skin) * h * 1.1 + 2.5 * halo_steps_ * glob[1] * dt_hint_ + exc + 4 * glob[3] * FLT_EPSILON;
   };
   // Every particle reaches at least as far as one of 1.25 times the median h; those beyond
   // (hot, rarefied gas: a blast's interior) are the halo's wide particles, with their own reach.
   // Where no h exceeds that, the halo is uniform: the width of the largest h.
   const PetscReal hthr = std::min(1.25 * glob[4], glob[0]), rthr = reach(hthr);
   halo_uniform_ = hthr >= glob[0];
+  halo_rwide_ = rthr;
   for (PetscInt p = 0; p < n; ++p) hc[p] = halo_uniform_ ? rthr : std::max(reach(hc[p]), rthr);
   if (halo_uniform_) PetscCall(halo_.Build(store_, n, s, lay_.nvar, rthr));
   else PetscCall(halo_.Build(store_, n, s, lay_.nvar, hc.data(), rthr));
@@ -108,22 +109,26 @@ PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
   return std::sqrt(e2max);
 }
 
-// The halo still covers every interaction when the halo width exceeds the largest support
-// plus twice the largest displacement since it was built (plus the excursion it was built for);
-// with wide particles, when every particle's reach exceeds its own support by as much (its slack,
-// HaloSlack). hmax_local, slack_local and disp: this rank's largest h, smallest slack and largest
-// displacement.
-PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal slack_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite) {
+// Whether the halo still covers every pair. A pair (i, j), i owned here, j elsewhere, within the
+// support R (1 + skin) max(h_i, h_j): its j is a ghost here by j's reach to this block, since
+// j's distance to the block at the build is at most the support + d_j (j's displacement since) + e
+// (the distance of i outside the block now), and by the reach of i where i is wide, since j was
+// within the support + d_i + d_j of it. So the halo holds while d + e <= the smallest slack
+// (HaloSlack; a uniform halo: its width less the largest support) and d_w + d <= slack_w for each
+// wide particle w (d: the largest displacement). hmax_local, slack_local, wide_local (the smallest
+// slack_w - d_w), disp and exc: this rank's.
+PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal slack_local, PetscReal wide_local, PetscReal disp, PetscReal exc,
+                              PetscBool *valid, PetscBool *nonfinite) {
   PetscFunctionBegin;
   // The third entry: some owned state holds a non-finite value (*nonfinite on entry, this rank);
-  // the fourth: minus the smallest slack (HaloSlack) of an owned particle.
-  PetscReal loc[4] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0, -slack_local}, glob[4];
-  PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_REAL, MPI_MAX, comm_));
+  // the fourth and fifth: minus the smallest slack and minus the smallest slack_w - d_w.
+  PetscReal loc[6] = {disp, hmax_local, nonfinite && *nonfinite ? 1.0 : 0.0, -slack_local, -wide_local, exc}, glob[6];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 6, MPIU_REAL, MPI_MAX, comm_));
   if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
   if (halo_uniform_) {
-    const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + 2 * glob[0] + halo_excursion_;
+    const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + glob[0] + glob[5];
     *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
-  } else *valid = 2 * glob[0] + halo_excursion_ <= -glob[3] ? PETSC_TRUE : PETSC_FALSE;
+  } else *valid = glob[0] + glob[5] <= -glob[3] && glob[0] <= -glob[4] ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
 }
 
@@ -377,9 +382,12 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     // m, h, flag and what an inactive particle shows its neighbours); with rows_some_, only the
     // position, h and m of each (xh_), and the rows of the particles that the active set reads
     // come in GatherActive.
-    PetscReal hmax = 0, hmax_inactive = 0, disp2 = 0, xabs = 0;
+    PetscReal hmax = 0, hmax_inactive = 0, disp2 = 0, xabs = 0, exc2 = 0;
     PetscReal slack = PETSC_MAX_REAL, slack_inactive = PETSC_MAX_REAL;  // (HaloSlack: a halo with wide particles)
+    PetscReal wide = PETSC_MAX_REAL, wide_inactive = PETSC_MAX_REAL;    // (slack_w - d_w: HaloValid)
     const bool slacks = !halo_uniform_;
+    PetscReal blo[3] = {0, 0, 0}, bhi[3] = {0, 0, 0};
+    store_.RankBox(store_.Rank(), blo, bhi);
     PetscBool valid, nonfinite = PETSC_FALSE;
     if (rows_some_) ResizeTight(xh_, (size_t)kXh * lp_.nloc);
     for (PetscInt p = 0; p < nown; ++p) {
@@ -390,8 +398,9 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       const bool act = is_active(p);
       const PetscReal h = for_output ? a[aH] : HGuess(a, act);
       if (!act) hmax_inactive = std::max(hmax_inactive, h);
+      PetscReal sl = PETSC_MAX_REAL;
       if (slacks) {
-        const PetscReal sl = HaloSlack(p, h);
+        sl = HaloSlack(p, h);
         slack = std::min(slack, sl);
         if (!act) slack_inactive = std::min(slack_inactive, sl);
       }
@@ -400,18 +409,36 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
         xp[0] = up[lay_.ix], xp[1] = up[lay_.ix + 1], xp[2] = up[lay_.ix + 2], xp[3] = h, xp[4] = mass[p];
       } else FillOwnedRow(p, src, h, act);
       hmax = std::max(hmax, h);
-      PetscReal d2 = 0;
+      PetscReal d2 = 0, o2 = 0;
       for (int d = 0; d < 3; ++d) {
-        const PetscReal e = up[lay_.ix + d] - (PetscReal)x_halo_[3 * p + d];
+        const PetscReal xd = up[lay_.ix + d], e = xd - (PetscReal)x_halo_[3 * p + d];
         d2 += e * e;
-        xabs = std::max(xabs, std::fabs(up[lay_.ix + d]));
+        xabs = std::max(xabs, std::fabs(xd));
+        const PetscReal o = d >= par_.dim ? 0.0 : xd < blo[d] ? blo[d] - xd : (xd > bhi[d] ? xd - bhi[d] : 0.0);
+        o2 += o * o;
       }
       disp2 = std::max(disp2, d2);
+      exc2 = std::max(exc2, o2);
+      if (slacks && WideInHalo(p)) {
+        const PetscReal wsl = sl - std::sqrt(d2);
+        wide = std::min(wide, wsl);
+        if (!act) wide_inactive = std::min(wide_inactive, wsl);
+      }
     }
     if (par_.kin.flow != KinematicFlow::None) KinematicSetVelocities(par_.kin, lay_, nown, lp_.S.data());
     // x_halo_ holds the positions to a relative 2^-24: the displacement is known to sqrt(3) |x| 2^-24
-    const PetscReal disp = std::sqrt(disp2) + 2 * xabs * FLT_EPSILON;
-    PetscCall(HaloValid(hmax, slack, disp, &valid, attempt == 0 ? &nonfinite : nullptr));
+    const PetscReal round = 2 * xabs * FLT_EPSILON, disp = std::sqrt(disp2) + round, exc = std::sqrt(exc2);
+    // a wide particle's displacement since the build (with the rounding bound)
+    auto disp_of = [&](PetscInt p) {
+      PetscReal d2 = 0;
+      for (int d = 0; d < 3; ++d) {
+        const PetscReal e = u[p * nvar + lay_.ix + d] - (PetscReal)x_halo_[3 * p + d];
+        d2 += e * e;
+      }
+      return std::sqrt(d2) + round;
+    };
+    wide -= round, wide_inactive -= round;
+    PetscCall(HaloValid(hmax, slack, wide, disp, exc, &valid, attempt == 0 ? &nonfinite : nullptr));
     if (nonfinite) {
       // No neighbour search or density pass can take a non-finite state: the rates carry the
       // non-finite values on (the state guard stops the run after the step, naming the particle),
@@ -482,19 +509,28 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (compact) {  // only the active particles' h changed
       hmax = hmax_inactive;
       slack = slack_inactive;
+      wide = wide_inactive;
       for (PetscInt c = 0; c < lc_.nown; ++c) {
+        const PetscInt p = perm_[c];
         hmax = std::max(hmax, lc_.Q(c, qH));
-        if (slacks) slack = std::min(slack, HaloSlack(perm_[c], lc_.Q(c, qH)));
+        if (!slacks) continue;
+        const PetscReal sl = HaloSlack(p, lc_.Q(c, qH));
+        slack = std::min(slack, sl);
+        if (WideInHalo(p)) wide = std::min(wide, sl - disp_of(p));
       }
     } else {
       hmax = 0;
       slack = PETSC_MAX_REAL;
+      wide = PETSC_MAX_REAL;
       for (PetscInt p = 0; p < nown; ++p) {
         hmax = std::max(hmax, lp_.Q(p, qH));
-        if (slacks) slack = std::min(slack, HaloSlack(p, lp_.Q(p, qH)));
+        if (!slacks) continue;
+        const PetscReal sl = HaloSlack(p, lp_.Q(p, qH));
+        slack = std::min(slack, sl);
+        if (WideInHalo(p)) wide = std::min(wide, sl - disp_of(p));
       }
     }
-    PetscCall(HaloValid(hmax, slack, disp, &valid, nullptr));
+    PetscCall(HaloValid(hmax, slack, wide, disp, exc, &valid, nullptr));
     if (valid) break;
     // The evaluated particles' h is at t now and serves as the next attempt's guess; an inactive
     // particle keeps the h and time of its last evaluation (its guess is carried from them again),

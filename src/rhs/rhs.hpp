@@ -126,8 +126,10 @@ class Rhs {
   PetscReal HGuess(const PetscReal *a, bool act) const;
   PetscReal InactiveGrowth(const PetscReal *a) const;
   void FillOwnedRow(PetscInt p, const RowSource &src, PetscReal h, bool act);
-  PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal slack_local, PetscReal disp, PetscBool *valid, PetscBool *nonfinite);
+  PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal slack_local, PetscReal wide_local, PetscReal disp, PetscReal exc, PetscBool *valid,
+                           PetscBool *nonfinite);
   PetscReal HaloSlack(PetscInt p, PetscReal h) const { return halo_reach_[p] - kernels::Radius(par_.kernel) * (1 + par_.skin) * h; }
+  bool WideInHalo(PetscInt p) const { return halo_reach_[p] > halo_rwide_; }  // (a halo with reaches)
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
   PetscErrorCode BuildNeighbours(const LocalParticles &L);
@@ -171,16 +173,16 @@ class Rhs {
   std::vector<PetscInt> bin_need_; // and their bounds
   std::vector<PetscInt> bin_kc_, bin_needc_;  // their k - gap and bounds, in its order
   std::vector<float> x_halo_;            // owned positions when the halo was built (single precision: a drift test only)
-  // The reach of each owned particle in the halo (Halo::Build): a pair stays covered while each of
-  // its particles' R (1 + skin) h plus twice the largest displacement stays within the particle's
-  // reach (HaloSlack); uniform: every reach is the width of the largest h.
+  // The reach of each owned particle in the halo (Halo::Build): a pair stays covered while the
+  // reaches exceed the supports by the displacements since (HaloSlack, HaloValid); uniform: every
+  // reach is the width of the largest h. Above halo_rwide_: a wide particle's own reach.
   std::vector<PetscReal> halo_reach_;
   bool halo_uniform_ = true;
+  PetscReal halo_rwide_ = PETSC_MAX_REAL;
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
   std::vector<PetscReal> divB_last_;
   PetscBool divB_valid_ = PETSC_FALSE;
   PetscReal dt_hint_ = 0, halo_steps_ = 1;
-  PetscReal halo_excursion_ = 0;  // the largest excursion when the halo was built (in its width)
   PetscReal dt_stage_min_ = PETSC_MAX_REAL;
   PetscReal dt_eta_min_ = PETSC_MAX_REAL;  // smallest explicit diffusive limit seen (for the summary)
   PetscReal t_rhs_ = 0;                    // time of the evaluation in progress (for the external rates)
