@@ -106,10 +106,10 @@ PetscErrorCode Sim::Run() {
   PetscCall(PetscPrintf(comm_, "run summary: %" PetscInt_FMT " steps, %" PetscInt64_FMT " RHS evaluations, %" PetscInt64_FMT
                         " implicit resistive solves, %" PetscInt64_FMT " linear iterations, %.3f s\n",
                         st_.Step() - step0, rhs_.Evaluations(), resist_.Solver().Solves(), resist_.Solver().Iterations() + ts_lin, (double)(wall1 - wall0)));
-  PetscInt64 hit[2] = {rhs_.HIterations(), rhs_.HSolves()};
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, hit, 2, MPIU_INT64, MPI_SUM, comm_));
-  PetscCall(PetscPrintf(comm_, "neighbour lists: %" PetscInt64_FMT " builds, %" PetscInt64_FMT " halo builds, %" PetscInt64_FMT " migrations; %.2f h-rho Newton iterations per particle and pass\n",
-                        rhs_.ListBuilds(), rhs_.HaloBuilds(), st_.Migrations(), hit[1] ? (double)hit[0] / (double)hit[1] : 0.0));
+  PetscInt64 hit[3] = {rhs_.HIterations(), rhs_.HSolves(), rhs_.ForcePairs()};
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, hit, 3, MPIU_INT64, MPI_SUM, comm_));
+  PetscCall(PetscPrintf(comm_, "neighbour lists: %" PetscInt64_FMT " builds, %" PetscInt64_FMT " halo builds, %" PetscInt64_FMT " migrations; %.2f h-rho Newton iterations per particle and pass; %" PetscInt64_FMT " force pairs\n",
+                        rhs_.ListBuilds(), rhs_.HaloBuilds(), st_.Migrations(), hit[1] ? (double)hit[0] / (double)hit[1] : 0.0, hit[2]));
   if (st_.Blocks()) PetscCall(st_.Blocks()->PrintStats(comm_));
   if (resist_.Scheme().on && st_.Step() > step0) {
     PetscReal dte = rhs_.ExplicitDiffusiveLimit();

@@ -661,6 +661,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
     PetscCall(PetscLogStagePop());
     const PetscReal dt_force = kin ? PETSC_MAX_REAL : fres.dt_force;
+    npairs_ += fres.npairs;
     dt_stage_min_ = std::min(dt_stage_min_, std::min(fres.dt_courant, dt_force));
   }
   PetscCall(flagf.Restore());

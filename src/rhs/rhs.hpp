@@ -86,6 +86,7 @@ class Rhs {
   PetscInt64 Evaluations() const { return nrhs_; }
   PetscInt64 ListBuilds() const { return nlist_builds_; }
   PetscInt64 HaloBuilds() const { return nhalo_builds_; }
+  PetscInt64 ForcePairs() const { return npairs_; }  // pairs of every force pass (ForceResult::npairs; this rank)
   // Newton iterations of the h-rho solve summed over particles and passes, and those particles' count (this rank).
   PetscInt64 HIterations() const { return nh_iter_; }
   PetscInt64 HSolves() const { return nh_solve_; }
@@ -186,7 +187,7 @@ class Rhs {
   PetscReal dt_stage_min_ = PETSC_MAX_REAL;
   PetscReal dt_eta_min_ = PETSC_MAX_REAL;  // smallest explicit diffusive limit seen (for the summary)
   PetscReal t_rhs_ = 0;                    // time of the evaluation in progress (for the external rates)
-  PetscInt64 nrhs_ = 0, nlist_builds_ = 0, nhalo_builds_ = 0, nh_iter_ = 0, nh_solve_ = 0;
+  PetscInt64 nrhs_ = 0, nlist_builds_ = 0, nhalo_builds_ = 0, nh_iter_ = 0, nh_solve_ = 0, npairs_ = 0;
   ExternalForce ext_force_ = nullptr;
   void *ext_ctx_ = nullptr;
   EtaFunction eta_fn_ = nullptr;

@@ -84,6 +84,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   // vectorised loop over them, and j's shares of each pair, scattered to j after that loop.
   PetscInt cap = 0;
   for (PetscInt i = 0; i < nown; ++i) cap = std::max(cap, nl.Count(i));
+  PetscInt64 npairs = 0;
   enum Out : int { oA = 0, oDu = 3, oVsig, oDB, oDBres = 8, oGpsi = 11, oDivB = 14, oSdiv, kOut };
   std::vector<PetscInt> pj(cap);
   std::vector<PetscReal> pbuf((7 + kOut) * (size_t)cap);
@@ -140,6 +141,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       if (alphaB_j) paB[n] = Q[(size_t)j * kNq + qAlphaB];
       n += (to_i || to_j) && (r2 < r2i || r2 < R2 * hj * hj) && r2 > 0;
     });
+    npairs += n;
     if (pairs) {
       pairs->j.insert(pairs->j.end(), pj.begin(), pj.begin() + n);
       pairs->begin[i + 1] = (PetscInt)pairs->j.size();
@@ -303,6 +305,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
     ai.vsig = std::max(ai.vsig, s.vsig);
   }
   ForceResult r;
+  r.npairs = npairs;
   for (PetscInt i = 0; i < nown; ++i) {
     PetscReal *Fi = rates + i * nvar;
     // The pair sums held in the rate slots, before the slots get the rates.

@@ -20,7 +20,9 @@
 #  - momentum |sum m v| / sum m |v| at t = 0.05: 2e-16 (individual; the blast is symmetric, so
 #    the kicks at different times leave it at round-off); asserted below 1e-4;
 #  - particle evaluations: individual 5.65e5 against 2.87e6 for the global step at nx 32;
-#    asserted at least 3 times fewer;
+#    asserted at least 3 times fewer; force pairs (the run summary's, each pair once per pass)
+#    2.11e7 against 8.67e7, 4.1 times fewer (the active particles, at the shock, have more
+#    neighbours than the average); asserted at least 3 times fewer;
 #  - without the Saitoh & Makino limiter (-ts_leapfrog_limiter 0, nx 32) the shock runs into
 #    particles still on steps of up to a whole block: the total energy changes by 0.23 (3.3e-5
 #    with it), the L1 is 0.250 (0.191 with it, 1.31 times) and the radius comes out 3.0% long
@@ -36,7 +38,7 @@ declare -A NEV
 
 RS=$(awk 'BEGIN{printf "%.10f", exp(log(0.05^2 / 0.49359015) / 5)}')
 CMP=$B/tests/snapcmp
-declare -A L1
+declare -A L1 NPAIR
 for nx in 16 32; do
   for mode in ind glob; do
     d=$W/$mode$nx
@@ -45,6 +47,7 @@ for nx in 16 32; do
     if [ $mode = ind ]; then nev=$(sed -n 's/.* blocks, \([0-9]*\) particle evaluations.*/\1/p' $W/log)
     else nev=$(awk -v n=$(sed -n 's/.*setup sedov, \([0-9]*\) particles.*/\1/p' $W/log) '/^run summary/{print $5*n}' $W/log); fi
     NEV[$mode$nx]=$nev
+    NPAIR[$mode$nx]=$(sed -n 's/^neighbour lists: .*; \([0-9]*\) force pairs$/\1/p' $W/log)
     run $R $d --profile r -field rho -profile_npts 100 -profile_rmax 0.5 -o $d/sph.csv
     run $R $d --profile r -field rho -profile_npts 100 -profile_rmax 0.5 -reference sedov -o $d/exact.csv
     # columns of the pasted file: r, rho_SPH, count, r, rho_exact
@@ -62,6 +65,7 @@ check "L1(rho) [nx 32]" "${L1[ind32]}" "<" 0.21
 check "L1(rho) nx 32 / nx 16" "$(awk -v a=${L1[ind32]} -v b=${L1[ind16]} 'BEGIN{print a/b}')" "<" 1
 check "momentum |sum m v| / sum m|v| [individual nx 32]" "$($CMP momentum $W/ind32/snap_00005.h5)" "<" 1e-4
 check "particle evaluations global / individual [nx 32]" "$(awk -v a=${NEV[glob32]} -v b=${NEV[ind32]} 'BEGIN{print a/b}')" ">=" 3
+check "force pairs global / individual [nx 32]" "$(awk -v a=${NPAIR[glob32]} -v b=${NPAIR[ind32]} 'BEGIN{print a/b}')" ">=" 3
 run $MPI -n 2 $BIN -options_file $O/sedov.opts -nx 32 -ts_leapfrog_limiter 0 -output_dir $W/nolim
 check "energy error without the limiter [nx 32]" "$(awk -F, 'NR==2{e0=$7} END{d=($7-e0)/e0; print d<0?-d:d}' $W/nolim/diagnostics.csv)" ">" 5e-2
 run $R $W/nolim --profile r -field rho -profile_npts 100 -profile_rmax 0.5 -o $W/nolim/sph.csv
