@@ -20,7 +20,7 @@ struct SupportPairs {
 struct ForceResult {
   PetscReal dt_courant = PETSC_MAX_REAL;  // min_i cfl h_i / v_sig,i
   PetscReal dt_force = PETSC_MAX_REAL;    // min_i cforce sqrt(h_i / |a_i|)
-  PetscInt64 npairs = 0;                  // pairs the pass took (each once; with an active set, those with an active particle)
+  PetscInt64 npairs = 0;                  // pairs the pass took (each once; with an active set, those with an active particle; a ghost's on both ranks)
 };
 
 // rates: nown * nvar, d/dt of every slot of the packed state of owned particles.
