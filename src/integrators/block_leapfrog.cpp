@@ -158,10 +158,13 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
   PetscCall(U.Create(m_.store.swarm, fields::kState));
   PetscCall(F.Create(m_.store.swarm, fields::kRate));
   std::vector<PetscReal> yh(n * nv);  // the state after the opening kick of each particle's step (velocities: v_half)
+  std::vector<PetscReal> vh(3 * n);   // its v_half, contiguous for the drift of every particle
   std::vector<char> active(n, 0);
+  std::vector<PetscInt> act;          // the active particles of the substep
   auto kick = [&](PetscInt p, PetscReal *y, const PetscReal *f, PetscReal half) {  // non-position slots
     for (PetscInt c = 0; c < nv; ++c)
       if (c < ix || c >= ix + 3) yh[p * nv + c] = y[p * nv + c] + half * f[p * nv + c];
+    for (int d = 0; d < 3; ++d) vh[3 * p + d] = yh[p * nv + iv + d];
   };
   PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
     for (PetscInt p = 0; p < n; ++p) kick(p, y, f, 0.5 * (PetscReal)len[p] * unit);
@@ -184,18 +187,19 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
   };
   PetscLogDouble wall_line;
   PetscCall(PetscTime(&wall_line));
+  PetscInt64 tend = T;  // the earliest end of a step on this rank (then kept by the loop that starts the steps)
+  for (PetscInt p = 0; p < n; ++p) tend = std::min(tend, t0[p] + len[p]);
   while (tick < T) {
-    PetscInt64 tnext = T;
-    for (PetscInt p = 0; p < n; ++p) tnext = std::min(tnext, t0[p] + len[p]);
+    PetscInt64 tnext = tend;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &tnext, 1, MPIU_INT64, MPI_MIN, m_.comm));
     const PetscReal dtau = (PetscReal)(tnext - tick) * unit;
     PetscInt64 nact = 0;
     PetscCall(PetscLogEventBegin(ev.substep, 0, 0, 0, 0));
+    act.clear();
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         PetscReal *s = y + p * nv;
-        const PetscReal *h = yh.data() + p * nv;
-        for (PetscInt d = 0; d < dim; ++d) s[ix + d] += dtau * h[iv + d];  // drift with v_half
+        for (PetscInt d = 0; d < dim; ++d) s[ix + d] += dtau * vh[3 * p + d];  // drift with v_half
         // predicted to tnext: y_half + (t - t_i - dt_i/2) F_i (the closing-kick predictor at the step's end)
         w[p] = 0.5 * (PetscReal)(2 * (tnext - t0[p]) - len[p]) * unit;
         pred[p] = 0;
@@ -203,7 +207,7 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
         nact += active[p];
         kb[2 * p] = (PetscReal)k[p];
         kb[2 * p + 1] = active[p] ? (PetscReal)len[p] * unit : 0.0;
-        if (active[p]) ++per_bin_[k[p]];
+        if (active[p]) ++per_bin_[k[p]], act.push_back(p);
       }
     }));
     PetscCall(PetscLogEventEnd(ev.substep, 0, 0, 0, 0));
@@ -221,14 +225,12 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     {
       SwarmField<PetscReal> aux;
       PetscCall(aux.Get(m_.store.swarm, fields::kAux));
-      for (PetscInt p = 0; p < n; ++p)
-        if (active[p]) dtlim[p] = aux.data()[p * m_.lay.naux + aDtLim];
+      for (const PetscInt p : act) dtlim[p] = aux.data()[p * m_.lay.naux + aDtLim];
       PetscCall(aux.Restore());
     }
     PetscInt bad = 0;
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
-      for (PetscInt p = 0; p < n; ++p) {
-        if (!active[p]) continue;
+      for (const PetscInt p : act) {
         for (PetscInt c = 0; c < nv; ++c)
           if (c < ix || c >= ix + 3) y[p * nv + c] = yh[p * nv + c] + 0.5 * (PetscReal)len[p] * unit * f[p * nv + c];
         const int kn = BinFor(dtlim[p], dt);
@@ -255,6 +257,8 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
     if (limiter_) PetscCall(Limit(k, &need, 2.0));
     PetscCall(PetscLogEventEnd(ev.limiter, 0, 0, 0, 0));
     PetscCall(PetscLogEventBegin(ev.substep, 0, 0, 0, 0));
+    kmax = 0;
+    tend = T;
     PetscCall(WithState(U, F, [&](PetscReal *y, const PetscReal *f) {
       for (PetscInt p = 0; p < n; ++p) {
         if (limiter_ && need[p] > k[p]) {
@@ -284,10 +288,10 @@ PetscErrorCode BlockLeapfrog::Block(PetscReal t_block, PetscReal dt) {
           len[p] = T >> k[p];
           kick(p, y, f, 0.5 * (PetscReal)len[p] * unit);
         }
+        kmax = std::max(kmax, k[p]);
+        tend = std::min(tend, t0[p] + len[p]);
       }
     }));
-    kmax = 0;
-    for (PetscInt p = 0; p < n; ++p) kmax = std::max(kmax, k[p]);
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &kmax, 1, MPIU_INT, MPI_MAX, m_.comm));
     kmax_block = std::max(kmax_block, kmax);
     PetscCall(PetscLogEventEnd(ev.substep, 0, 0, 0, 0));
