@@ -78,6 +78,7 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, cons
   const PetscReal hthr = std::min(1.25 * glob[4], glob[0]), rthr = reach(hthr);
   halo_uniform_ = hthr >= glob[0];
   halo_rwide_ = rthr;
+  halo_rsk_ = R * (1 + par_.skin);
   for (PetscInt p = 0; p < n; ++p) hc[p] = halo_uniform_ ? rthr : std::max(reach(hc[p]), rthr);
   if (halo_uniform_) PetscCall(halo_.Build(store_, n, s, lay_.nvar, rthr));
   else PetscCall(halo_.Build(store_, n, s, lay_.nvar, hc.data(), rthr));
@@ -221,7 +222,7 @@ PetscErrorCode Rhs::GatherActive(const std::vector<char> &active, const RowSourc
 // (The second-order term only forward in time, from an evaluation at least dt1/2 before, and
 // at most as large as the first-order one: RK stages' rates change abruptly.) An inactive
 // particle: to first order (InactiveGrowth), as the h it shows its neighbours.
-PetscReal Rhs::HGuess(const PetscReal *a, bool act) const {
+inline PetscReal Rhs::HGuess(const PetscReal *a, bool act) const {
   if (!act) return a[aH] * (1 + InactiveGrowth(a));
   const PetscReal dt1 = t_rhs_ - a[aTh], dtp = a[aTh] - a[aThPrev], x1 = dt1 * a[aDlnhDt];
   const PetscReal x2 = dt1 > 0 && dtp >= 0.5 * dt1 ? 0.5 * (a[aDlnhDt] - a[aDlnhDtPrev]) / dtp * dt1 * dt1 : 0.0;
@@ -229,7 +230,7 @@ PetscReal Rhs::HGuess(const PetscReal *a, bool act) const {
 }
 
 // The relative change of h of an inactive particle since its last evaluation, (t - t_h) d ln h/dt.
-PetscReal Rhs::InactiveGrowth(const PetscReal *a) const { return std::clamp((t_rhs_ - a[aTh]) * a[aDlnhDt], -0.2, 0.2); }
+inline PetscReal Rhs::InactiveGrowth(const PetscReal *a) const { return std::clamp((t_rhs_ - a[aTh]) * a[aDlnhDt], -0.2, 0.2); }
 
 // Owned particle p's rows of lp_: its state (the predictor's where one is set) and q: m, h, flag
 // and, inactive, the density of its last evaluation carried to t, rho = rho_last (h_last/h)^dim,

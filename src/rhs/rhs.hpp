@@ -129,7 +129,7 @@ class Rhs {
   void FillOwnedRow(PetscInt p, const RowSource &src, PetscReal h, bool act);
   PetscErrorCode HaloValid(PetscReal hmax_local, PetscReal slack_local, PetscReal wide_local, PetscReal disp, PetscReal exc, PetscBool *valid,
                            PetscBool *nonfinite);
-  PetscReal HaloSlack(PetscInt p, PetscReal h) const { return halo_reach_[p] - kernels::Radius(par_.kernel) * (1 + par_.skin) * h; }
+  PetscReal HaloSlack(PetscInt p, PetscReal h) const { return halo_reach_[p] - halo_rsk_ * h; }
   bool WideInHalo(PetscInt p) const { return halo_reach_[p] > halo_rwide_; }  // (a halo with reaches)
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
@@ -180,6 +180,7 @@ class Rhs {
   std::vector<PetscReal> halo_reach_;
   bool halo_uniform_ = true;
   PetscReal halo_rwide_ = PETSC_MAX_REAL;
+  PetscReal halo_rsk_ = 0;  // R (1 + skin): a support per unit h (HaloSlack)
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
   std::vector<PetscReal> divB_last_;
   PetscBool divB_valid_ = PETSC_FALSE;
