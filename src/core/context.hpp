@@ -103,10 +103,12 @@ struct Params {
 // Individual time steps (integrators/block_leapfrog.hpp) only, slots kNauxCore and on: aRho, aOmega,
 // aAlphaB, the density-pass results of the last evaluation (what an inactive particle shows its
 // neighbours); aDtLim, the particle's own step limit from that evaluation; aDtBin, the step of its
-// time-step bin. The field holds StateLayout::naux values per particle: kNaux with individual
-// steps, kNauxCore without (40 bytes per particle less).
+// time-step bin; with a potential formulation also aBlast (3), B = curl A or grad alpha x grad beta
+// of that evaluation. The field holds StateLayout::naux values per particle: kNaux with individual
+// steps (kNauxPot with a potential formulation), kNauxCore without (40 bytes per particle less).
 enum Aux : int { aH = 0, aAlphaCD, aDivvPrev, aAlphaLoc, aDlnhDt, aTh, aDlnhDtPrev, aThPrev, kNauxCore,
-                 aRho = kNauxCore, aOmega, aAlphaB, aDtLim, aDtBin, kNaux };
+                 aRho = kNauxCore, aOmega, aAlphaB, aDtLim, aDtBin, kNaux,
+                 aBlast = kNaux, kNauxPot = kNaux + 3 };
 
 // Which slots of the packed per-particle state hold what; the integrated variables are the
 // `nvar` reals of the swarm field "state" so that the TS Vec is a zero-copy view of it.

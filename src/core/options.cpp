@@ -277,7 +277,8 @@ PetscErrorCode Sim::SetFromOptions() {
   MhdRegisterSlots(par_, &lay_);
 
   PetscCall(st_.SetFromOptions(help));
-  lay_.naux = st_.Blocks() ? kNaux : kNauxCore;  // the bins' slots only where there are bins
+  // the bins' slots only where there are bins, and the last B where it is not a state slot
+  lay_.naux = !st_.Blocks() ? kNauxCore : par_.mhd.on && par_.mhd.formulation != Formulation::B ? kNauxPot : kNaux;
   // Keep the full option string for the snapshots.
   char *opts;
   PetscCall(PetscOptionsGetAll(nullptr, &opts));

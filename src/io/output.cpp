@@ -505,11 +505,12 @@ PetscErrorCode Output::ReadRestart(const std::string &name) {
   const auto *state = need("restart/state", (int)lay_.nvar), *aux = need("restart/aux", na);
   std::vector<PetscReal> aux_conv;
   PetscBool bins = PETSC_TRUE;  // the individual steps' slots are in the file (or not needed)
-  for (const int old_n : {(int)aDlnhDtPrev, (int)kNauxCore, (int)kNaux}) {
+  for (const int old_n : {(int)aDlnhDtPrev, (int)kNauxCore, (int)kNaux, (int)kNauxPot}) {
     if (aux || old_n == na || !need("restart/aux", old_n)) continue;
     // Written before the h guess kept its previous d ln h/dt (6 columns: the first guesses are
     // linear again), by a run without individual time steps (8 columns: the bins' slots start
-    // empty) or with them (13 columns: a run without them drops the bins' slots).
+    // empty) or with them (13 columns, 16 with a potential formulation: a run without them drops
+    // the bins' slots).
     const auto &ao = sd.fields["restart/aux"];
     const size_t n = ao.size() / old_n;
     aux_conv.assign(n * na, 0.0);

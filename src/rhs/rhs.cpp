@@ -250,6 +250,7 @@ void Rhs::FillOwnedRow(PetscInt p, const RowSource &src, PetscReal h, bool act) 
   qp[qRho] = a[aRho] / IntPow(1 + InactiveGrowth(a), (int)par_.dim);
   qp[qOmega] = a[aOmega];
   qp[qAlphaB] = a[aAlphaB];
+  if (lay_.naux == kNauxPot) std::copy_n(a + aBlast, 3, &lp_.B[3 * p]);  // a potential formulation's B
 }
 
 // q (and with fields: B and psi too) between lp_ and lc_: to_lp copies the active set's owned
@@ -370,6 +371,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
   }
   // A new halo for the h each owned particle shows (its guess: xh_ with rows_some_, else its row of lp_).
+  bool retry_h = false;  // the attempt takes the h of the last one's density pass (hretry_)
   auto rebuild_halo = [&]() { return rows_some_ ? BuildHaloFrom(u, aux, xh_.data() + 3, kXh, rates) : BuildHaloFrom(u, aux, lp_.q.data() + qH, kNq, rates); };
   for (int attempt = 0; !keep; ++attempt) {
     if (attempt > 0) PetscCall(HDiverges(attempt, -1));  // -1: counting halo rebuilds
@@ -378,6 +380,10 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     lp_.nloc = nown + halo_.NumGhosts();
     ResizeDiscard(lp_.S, lp_.nloc * nvar);
     ResizeDiscard(lp_.q, lp_.nloc * kNq);  // the ghosts' rows come from their owners below (m and h first, whole after the EOS)
+    if (compact && lay_.naux == kNauxPot) {  // B of the inactive particles from aux (FillOwnedRow), the active set's from its field pass
+      ResizeTight(lp_.B, 3 * (size_t)lp_.nloc);
+      AssignTight(lp_.psi, lp_.nloc, 0.0);
+    }
     // One pass over the owned particles: the h guess, what the halo check needs (largest h,
     // displacement since the halo was built, a non-finite state), and the rows of lp_ (state, q:
     // m, h, flag and what an inactive particle shows its neighbours); with rows_some_, only the
@@ -397,7 +403,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       for (PetscInt k = 0; k < nvar; ++k) fin = fin && std::isfinite(up[k]);
       if (!fin) nonfinite = PETSC_TRUE;
       const bool act = is_active(p);
-      const PetscReal h = for_output ? a[aH] : HGuess(a, act);
+      const PetscReal h = retry_h && act ? hretry_[p] : for_output ? a[aH] : HGuess(a, act);
       if (!act) hmax_inactive = std::max(hmax_inactive, h);
       PetscReal sl = PETSC_MAX_REAL;
       if (slacks) {
@@ -533,14 +539,14 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     }
     PetscCall(HaloValid(hmax, slack, wide, disp, exc, &valid, nullptr));
     if (valid) break;
-    // The evaluated particles' h is at t now and serves as the next attempt's guess; an inactive
-    // particle keeps the h and time of its last evaluation (its guess is carried from them again),
-    // and the halo covers the h it shows.
-    for (PetscInt p = 0; p < nown; ++p) {
-      if (!is_active(p)) continue;
-      aux[p * lay_.naux + aH] = lp_.Q(p, qH);
-      if (!for_output) aux[p * lay_.naux + aTh] = t_rhs_;
-    }
+    // The evaluated particles' h is at t now and serves as the next attempt's guess (hretry_; aux
+    // keeps the history of the h guess, so that a retry, which depends on the ranks' blocks, leaves
+    // no trace in the next evaluation's guess); an inactive particle keeps its guess, and the halo
+    // covers the h each shows.
+    ResizeTight(hretry_, nown);
+    for (PetscInt p = 0; p < nown; ++p)
+      if (is_active(p)) hretry_[p] = lp_.Q(p, qH);
+    retry_h = true;
     if (rows_some_)
       for (PetscInt c = 0; c < lc_.nown; ++c) xh_[(size_t)kXh * perm_[c] + 3] = lc_.Q(c, qH);
     PetscCall(rebuild_halo());
@@ -557,7 +563,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
     if (!par_.mhd.on) qp[qVsig] = qp[qCs];
   }
   if (rs_.on) PetscCall(OhmicFillEta(par_, eta_fn_, eta_ctx_, lp_));
-  if (par_.mhd.on) PetscCall(MagneticFieldLocal());
+  if (par_.mhd.on) PetscCall(MagneticFieldLocal(compact));
   else {
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
     PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
@@ -582,10 +588,11 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       const PetscInt p = slot(c);
       PetscReal *a = &aux[p * lay_.naux];
       a[aH] = lp_.Q(p, qH);
-      if (lay_.naux == kNaux) {  // what an inactive particle shows its neighbours (individual steps)
+      if (lay_.naux >= kNaux) {  // what an inactive particle shows its neighbours (individual steps)
         a[aRho] = lp_.Q(p, qRho);
         a[aOmega] = lp_.Q(p, qOmega);
         a[aAlphaB] = lp_.Q(p, qAlphaB);
+        if (lay_.naux == kNauxPot) std::copy_n(&lp_.B[3 * p], 3, a + aBlast);
       }
       a[aDlnhDtPrev] = a[aDlnhDt];
       a[aThPrev] = a[aTh];
@@ -657,7 +664,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
       for (PetscInt c = 0; c < nact; ++c) std::copy_n(&rates_c_[c * nvar], nvar, rates + perm_[c] * nvar);
     // kinematic mode applies no accelerations: no force criterion
     const bool kin = par_.kin.flow != KinematicFlow::None;
-    if (lay_.naux == kNaux)  // the bins' step limits (individual steps)
+    if (lay_.naux >= kNaux)  // the bins' step limits (individual steps)
       for (PetscInt c = 0; c < nact; ++c) aux[slot(c) * lay_.naux + aDtLim] = dt_each_[c];
     PetscCall(PetscLogEventEnd(ev.force, 0, 0, 0, 0));
     PetscCall(PetscLogStagePop());
@@ -705,11 +712,16 @@ PetscErrorCode Rhs::NonFiniteState(const PetscReal *u, PetscBool for_output, Pet
 // After the density pass and the EOS: B on owned particles from -mhd_formulation (optionally
 // kernel-averaged, -mhd_vp_smooth), the fast speeds, the ghosts' density results, the cleaning
 // speed, and B and psi on the ghosts (direct B: from their state; potentials: by the halo).
-PetscErrorCode Rhs::MagneticFieldLocal() {
+// compact (an active set): a potential formulation's field pass runs over the active particles
+// (lc_, with its list), the others keep the B of their last evaluation (FillOwnedRow).
+PetscErrorCode Rhs::MagneticFieldLocal(bool compact) {
   PetscFunctionBegin;
   const FormulationOps &fo = MhdFormulation(par_);
-  PetscCall(fo.field(par_, lay_, nl_, lp_));
   const bool direct = par_.mhd.formulation == Formulation::B;
+  if (compact && !direct) {
+    PetscCall(fo.field(par_, lay_, nl_, lc_));
+    for (PetscInt c = 0; c < lc_.nown; ++c) std::copy_n(&lc_.B[3 * c], 3, &lp_.B[3 * perm_[c]]);
+  } else PetscCall(fo.field(par_, lay_, nl_, lp_));
   if (par_.mhd.vp_smooth) {
     // <B>_i = sum_j B_j (m_j/rho_j) W_ij / sum_j (m_j/rho_j) W_ij over B = curl A (talk notes, "smoothing of the field")
     PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));

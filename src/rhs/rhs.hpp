@@ -134,7 +134,7 @@ class Rhs {
   PetscErrorCode HDiverges(int pass, PetscInt64 outgrown);
   PetscErrorCode NonFiniteState(const PetscReal *u, PetscBool for_output, PetscReal *rates);
   PetscErrorCode BuildNeighbours(const LocalParticles &L);
-  PetscErrorCode MagneticFieldLocal();
+  PetscErrorCode MagneticFieldLocal(bool compact);
 
   Model &m_;
   MPI_Comm comm_;
@@ -182,6 +182,7 @@ class Rhs {
   PetscReal halo_rwide_ = PETSC_MAX_REAL;
   PetscReal halo_rsk_ = 0;  // R (1 + skin): a support per unit h (HaloSlack)
   std::vector<PetscReal> divv_last_, cs_last_, h_last_;
+  std::vector<PetscReal> hretry_;  // PrepareLocal: the h of an attempt's density pass, the next attempt's guess
   std::vector<PetscReal> divB_last_;
   PetscBool divB_valid_ = PETSC_FALSE;
   PetscReal dt_hint_ = 0, halo_steps_ = 1;
