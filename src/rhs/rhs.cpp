@@ -98,15 +98,7 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, cons
 PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
   PetscReal lo[3], hi[3], e2max = 0;
   store_.RankBox(store_.Rank(), lo, hi);
-  for (PetscInt p = 0; p < n; ++p) {
-    const PetscReal *x = s + p * lay_.nvar + lay_.ix;
-    PetscReal e2 = 0;
-    for (int d = 0; d < par_.dim; ++d) {
-      const PetscReal e = x[d] < lo[d] ? lo[d] - x[d] : (x[d] > hi[d] ? x[d] - hi[d] : 0.0);
-      e2 += e * e;
-    }
-    e2max = std::max(e2max, e2);
-  }
+  for (PetscInt p = 0; p < n; ++p) e2max = std::max(e2max, Outside2(s + p * lay_.nvar + lay_.ix, lo, hi, (int)par_.dim));
   return std::sqrt(e2max);
 }
 
@@ -127,7 +119,7 @@ PetscErrorCode Rhs::HaloValid(PetscReal hmax_local, PetscReal slack_local, Petsc
   PetscCallMPI(MPI_Allreduce(loc, glob, 6, MPIU_REAL, MPI_MAX, comm_));
   if (nonfinite) *nonfinite = glob[2] > 0 ? PETSC_TRUE : PETSC_FALSE;
   if (halo_uniform_) {
-    const PetscReal need = kernels::Radius(par_.kernel) * (1 + par_.skin) * glob[1] + glob[0] + glob[5];
+    const PetscReal need = halo_rsk_ * glob[1] + glob[0] + glob[5];
     *valid = need <= halo_.Width() ? PETSC_TRUE : PETSC_FALSE;
   } else *valid = glob[0] + glob[5] <= -glob[3] && glob[0] <= -glob[4] ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
@@ -416,16 +408,14 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
         xp[0] = up[lay_.ix], xp[1] = up[lay_.ix + 1], xp[2] = up[lay_.ix + 2], xp[3] = h, xp[4] = mass[p];
       } else FillOwnedRow(p, src, h, act);
       hmax = std::max(hmax, h);
-      PetscReal d2 = 0, o2 = 0;
+      PetscReal d2 = 0;
       for (int d = 0; d < 3; ++d) {
-        const PetscReal xd = up[lay_.ix + d], e = xd - (PetscReal)x_halo_[3 * p + d];
+        const PetscReal e = up[lay_.ix + d] - (PetscReal)x_halo_[3 * p + d];
         d2 += e * e;
-        xabs = std::max(xabs, std::fabs(xd));
-        const PetscReal o = d >= par_.dim ? 0.0 : xd < blo[d] ? blo[d] - xd : (xd > bhi[d] ? xd - bhi[d] : 0.0);
-        o2 += o * o;
+        xabs = std::max(xabs, std::fabs(up[lay_.ix + d]));
       }
       disp2 = std::max(disp2, d2);
-      exc2 = std::max(exc2, o2);
+      exc2 = std::max(exc2, Outside2(up + lay_.ix, blo, bhi, (int)par_.dim));
       if (slacks && WideInHalo(p)) {
         const PetscReal wsl = sl - std::sqrt(d2);
         wide = std::min(wide, wsl);
