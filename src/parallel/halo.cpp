@@ -43,14 +43,7 @@ PetscErrorCode Halo::Unit(PetscInt k, MPI_Datatype *t) const {
 namespace {
 // Distance from point y to the axis-aligned box [lo, hi] along the active axes.
 inline PetscReal BoxDistance(const PetscReal y[3], const PetscReal lo[3], const PetscReal hi[3], int dim) {
-  PetscReal d2 = 0;
-  for (int d = 0; d < dim; ++d) {
-    PetscReal e = 0;
-    if (y[d] < lo[d]) e = lo[d] - y[d];
-    else if (y[d] > hi[d]) e = y[d] - hi[d];
-    d2 += e * e;
-  }
-  return std::sqrt(d2);
+  return std::sqrt(BoxDistance2(y, lo, hi, dim));
 }
 }  // namespace
 

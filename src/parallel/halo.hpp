@@ -14,6 +14,16 @@
 
 namespace spmhd {
 
+// The squared distance from point y to the axis-aligned box [lo, hi] along the first dim axes (0 inside).
+inline PetscReal BoxDistance2(const PetscReal y[3], const PetscReal lo[3], const PetscReal hi[3], int dim) {
+  PetscReal d2 = 0;
+  for (int d = 0; d < dim; ++d) {
+    const PetscReal e = y[d] < lo[d] ? lo[d] - y[d] : (y[d] > hi[d] ? y[d] - hi[d] : 0.0);
+    d2 += e * e;
+  }
+  return d2;
+}
+
 class Halo {
  public:
   Halo() = default;

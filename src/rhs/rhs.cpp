@@ -98,7 +98,7 @@ PetscErrorCode Rhs::BuildHaloFrom(const PetscReal *s, const PetscReal *aux, cons
 PetscReal Rhs::Excursion(const PetscReal *s, PetscInt n) const {
   PetscReal lo[3], hi[3], e2max = 0;
   store_.RankBox(store_.Rank(), lo, hi);
-  for (PetscInt p = 0; p < n; ++p) e2max = std::max(e2max, Outside2(s + p * lay_.nvar + lay_.ix, lo, hi, (int)par_.dim));
+  for (PetscInt p = 0; p < n; ++p) e2max = std::max(e2max, BoxDistance2(s + p * lay_.nvar + lay_.ix, lo, hi, (int)par_.dim));
   return std::sqrt(e2max);
 }
 
@@ -415,7 +415,7 @@ PetscErrorCode Rhs::PrepareLocal(const PetscReal *u, PetscBool for_output, Petsc
         xabs = std::max(xabs, std::fabs(up[lay_.ix + d]));
       }
       disp2 = std::max(disp2, d2);
-      exc2 = std::max(exc2, Outside2(up + lay_.ix, blo, bhi, (int)par_.dim));
+      exc2 = std::max(exc2, BoxDistance2(up + lay_.ix, blo, bhi, (int)par_.dim));
       if (slacks && WideInHalo(p)) {
         const PetscReal wsl = sl - std::sqrt(d2);
         wide = std::min(wide, wsl);

@@ -112,15 +112,6 @@ class Rhs {
   bool SawPositions(const PetscReal *u, PetscInt n) const;
   // Largest distance of an owned particle (state s, n particles) outside this rank's block.
   PetscReal Excursion(const PetscReal *s, PetscInt n) const;
-  // The squared distance of position x outside the box [lo, hi] (the first dim axes).
-  static PetscReal Outside2(const PetscReal *x, const PetscReal lo[3], const PetscReal hi[3], int dim) {
-    PetscReal e2 = 0;
-    for (int d = 0; d < dim; ++d) {
-      const PetscReal e = x[d] < lo[d] ? lo[d] - x[d] : (x[d] > hi[d] ? x[d] - hi[d] : 0.0);
-      e2 += e * e;
-    }
-    return e2;
-  }
 
  private:
   PetscErrorCode PrepareLocal(const PetscReal *u, PetscBool for_output, PetscReal *rates, const std::vector<char> *active = nullptr);
