@@ -486,8 +486,9 @@ orszag_tang)
   check "final time" $(awk -F, 'END{print $2}' $W/ot/diagnostics.csv) ">=" 0.49999
   ;;
 alfven)
-  # Circularly polarised Alfven wave (2D, 30 degrees) after one period at nx = 16, 32, 64: L1 error
-  # of B_perp against the exact solution (tests/cases/alfven_error.cpp) decreases with order >= 1.8
+  # Circularly polarised Alfven wave (2D, 30 degrees, options/alfven_wave.opts: M6, the leapfrog)
+  # after one period at nx = 16, 32, 64: L1 error of B_perp against the exact solution
+  # (tests/cases/alfven_error.cpp; 1.75e-2, 4.50e-3, 1.17e-3 measured) decreases with order >= 1.8
   # and at nx = 64 is no worse than Phantom's published 5.67e-3 (Price et al. 2018).
   declare -A L
   for nx in 16 32 64; do
@@ -499,11 +500,11 @@ alfven)
   check "L1 B_perp nx=64" ${L[64]} "<=" 5.67e-3
   check "order 16 -> 64" $(awk -v a=${L[16]} -v b=${L[64]} 'BEGIN{print log(a/b)/log(4)}') ">=" 1.8
   check "order 32 -> 64" $(awk -v a=${L[32]} -v b=${L[64]} 'BEGIN{print log(a/b)/log(2)}') ">=" 1.5
-  # The kick-drift-kick leapfrog on the same wave (2.5D: v_z and B_z live, z stays 0): relative L2
+  # The file's kick-drift-kick leapfrog (2.5D: v_z and B_z live, z stays 0) on 1 rank: relative L2
   # error of B after one period at nx 32 below 1e-2 (7.0e-3 measured; RK4 7.9e-3) and the energy
   # conserved to 1e-4 (1.0e-5 measured). Drifting the inactive z axis with v_z had made it lose 1%
   # by t = 0.3 and blow up by t = 0.76.
-  run $BIN -options_file $(dirname $0)/../../options/alfven_wave.opts -nx 32 -ts_type leapfrog -output_dir $W/lf -quiet
+  run $BIN -options_file $(dirname $0)/../../options/alfven_wave.opts -nx 32 -output_dir $W/lf -quiet
   check "leapfrog relative L2 error of B, nx=32" $(awk '/B error against the exact/{print $NF}' $W/log) "<" 1e-2
   check "leapfrog energy drift, nx=32" $(awk -F, 'NR==2{e=$7} END{d=($7-e)/e; print d<0?-d:d}' $W/lf/diagnostics.csv) "<" 1e-4
   ;;

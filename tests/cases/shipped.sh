@@ -2,9 +2,13 @@
 # The headers of the shipped options files that no other case runs, measured on the files as shipped
 # (2 ranks): shipped.sh BUILD_DIR SOURCE_DIR PYTHON
 #   - current_loop.opts: E_mag(t = 2)/E_mag(0) = 0.9946 (diagnostics.csv), within 1e-3;
-#   - mhd_rotor.opts: the disc keeps 32% of its angular momentum by t = 0.15 (0.3156) and its spread
-#     along the long axis is 1.62 times that along the short one (1.6222): within 0.02 and 0.05
+#   - mhd_rotor.opts: the disc keeps 32% of its angular momentum by t = 0.15 (0.3159) and its spread
+#     along the long axis is 1.62 times that along the short one (1.6221): within 0.02 and 0.05
 #     (tests/cases/shipped_measures.py);
+#   - mhd_blast.opts: at t = 0.2 the cavity (rho < 0.5) reaches 0.30 from the centre along B and
+#     0.21 across it, the hot region (P > 0.5) 0.45 and 0.16 (0.2966, 0.2149, 0.4542, 0.1620
+#     measured): each within 0.01 (a cell is 0.0078; with the field's force made negligible,
+#     -mhd_mu0 1e4, both are round: 0.279 and 0.443 both ways);
 #   - magnetised_kh.opts (beta 1000) and with -mkh_beta 10, to t = 1: beta 1000 grows at 3.05 over
 #     [0.5, 1] to M(1) = 0.0444 (python3 -m spmhd.kelvin_helmholtz), within 5%, E_mag +4.9% (within
 #     [4%, 6%]); beta 10 stays below 2.5e-3 for t >= 0.4 and E_mag changes by at most 1e-3 (3e-4
@@ -29,6 +33,14 @@ run $PY $S/tests/cases/shipped_measures.py rotor $W/rotor
 cat $W/log
 check "mhd_rotor: |L/L0 - 0.3156|" $(awk -F': ' '/^angular momentum/{d=$2-0.3156; print d<0?-d:d}' $W/log) "<=" 0.02
 check "mhd_rotor: |aspect - 1.622|" $(awk -F': ' '/^aspect/{d=$2-1.622; print d<0?-d:d}' $W/log) "<=" 0.05
+# MHD blast
+run $MPI -n 2 $BIN -options_file $S/options/mhd_blast.opts -output_dir $W/blast -quiet
+run $PY $S/tests/cases/shipped_measures.py blast $W/blast
+cat $W/log
+for c in "cavity rho < 0.5 along B:0.30" "cavity rho < 0.5 across B:0.21" "hot region P > 0.5 along B:0.45" "hot region P > 0.5 across B:0.16"; do
+  q=${c%:*}; want=${c##*:}
+  check "mhd_blast: |$q - $want|" $(awk -F': ' -v q="$q" '$1==q{d=$2-w; print d<0?-d:d}' w=$want $W/log) "<=" 0.01
+done
 # magnetised Kelvin-Helmholtz, beta 1000 (as shipped) and 10
 run $MPI -n 2 $BIN -options_file $S/options/magnetised_kh.opts -output_dir $W/mkh1000 -quiet
 run $MPI -n 2 $BIN -options_file $S/options/magnetised_kh.opts -mkh_beta 10 -output_dir $W/mkh10 -quiet

@@ -2,6 +2,7 @@
 (case.shipped_files, tests/cases/shipped.sh):
     python3 shipped_measures.py rotor DIR     # mhd_rotor.opts: the disc's angular momentum and aspect
     python3 shipped_measures.py lattice DIR   # lattice_3d.opts: neighbours within 2h
+    python3 shipped_measures.py blast DIR     # mhd_blast.opts: the cavity's and the hot region's extents
 Each prints "name: value" lines."""
 import glob
 import sys
@@ -64,7 +65,22 @@ def lattice(d):
     print(f"mean neighbours within 2h: {np.mean(cnt):.4f}")
 
 
+def blast(d):
+    """The 2D MHD blast (Londrillo & Del Zanna 2000) at the last snapshot: the largest distance from
+    the centre, along the initial field direction (1, 1)/sqrt(2) and across it, of the particles of
+    the cavity (rho < 0.5) and of the hot region (P > 0.5)."""
+    with h5py.File(snapshots(d)[-1], "r") as f:
+        g = f["particles"]
+        x, rho, P, t = g["x"][:, :2], g["rho"][:], g["P"][:], float(f.attrs["time"])
+    along, across = np.array([1.0, 1.0]) / np.sqrt(2), np.array([-1.0, 1.0]) / np.sqrt(2)
+    print(f"time: {t:.6g}")
+    for name, sel in (("cavity rho < 0.5", rho < 0.5), ("hot region P > 0.5", P > 0.5)):
+        print(f"{name} particles: {int(sel.sum())}")
+        print(f"{name} along B: {np.abs(x[sel] @ along).max():.4f}")
+        print(f"{name} across B: {np.abs(x[sel] @ across).max():.4f}")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 3 or sys.argv[1] not in ("rotor", "lattice"):
+    if len(sys.argv) != 3 or sys.argv[1] not in ("rotor", "lattice", "blast"):
         sys.exit(__doc__)
-    {"rotor": rotor, "lattice": lattice}[sys.argv[1]](sys.argv[2])
+    {"rotor": rotor, "lattice": lattice, "blast": blast}[sys.argv[1]](sys.argv[2])
