@@ -9,7 +9,7 @@
 #
 #   examples/roberts_scan.sh [-b BUILD] [-o DIR] [-n NP] [-k "KZ ..."] [-r "RM ..."] [-- extra spmhd options]
 # defaults: BUILD=build, DIR=out/roberts_scan, NP=2, k_z = 0.25 0.5 1 1.5 2, Rm = 2 5 10.
-# Each run is the shipped case (nx 20, t_final 30: about 2 min at k_z = 0.5 on 2 cores, longer at
+# Each run is the shipped case (nx 20, t_final 30: about 40 s at k_z = 0.5 on 2 cores, longer at
 # small k_z, whose box is taller); `-- -nx 12 -t_final 20` scans 7 to 10 times faster, with the
 # nx-12 errors of the README's table (11% at k_z = 0.8).
 # Rm = U0/(eta k): eta = U0/(Rm k) with -roberts_u0 U0, -roberts_k k (1, 1 unless given after --).

@@ -698,7 +698,7 @@ roberts_reference)
   # The B formulation on the same fixed particles (Eulerian dB/dt = curl(v x B) by the difference curl,
   # mhd/potentials.cpp) against the vector potential, both at nx 12, k_z = 0.5: equal to the 6 printed
   # digits (on the uniform lattice the difference operators commute, so the two are one scheme up
-  # to the initial B = curl A); div B (mean h|div B|/|B|) stays at round-off, 2.6e-16 measured; with
+  # to the initial B = curl A); div B (mean h|div B|/|B|) stays at round-off, 3.0e-16 measured (2.6e-16 at -sph_cfl 0.3); with
   # constrained cleaning the same rate (psi stays 0; measured, not run here).
   run $MPI -n 2 $BIN $O12 -output_dir $W/a12
   sa12=$(rate)
