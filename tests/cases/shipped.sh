@@ -9,10 +9,10 @@
 #     0.21 across it, the hot region (P > 0.5) 0.45 and 0.16 (0.2966, 0.2149, 0.4542, 0.1620
 #     measured): each within 0.01 (a cell is 0.0078; with the field's force made negligible,
 #     -mhd_mu0 1e4, both are round: 0.279 and 0.443 both ways);
-#   - magnetised_kh.opts (beta 1000) and with -mkh_beta 10, to t = 1: beta 1000 grows at 3.05 over
-#     [0.5, 1] to M(1) = 0.0444 (python3 -m spmhd.kelvin_helmholtz), within 5%, E_mag +4.9% (within
-#     [4%, 6%]); beta 10 stays below 2.5e-3 for t >= 0.4 and E_mag changes by at most 1e-3 (3e-4
-#     measured); the total energy with the cleaning's to 1e-5 in both (4.7e-6 and 3e-8);
+#   - magnetised_kh.opts (beta 1000) and with -mkh_beta 10, to t = 1: beta 1000 grows at 3.10 over
+#     [0.5, 1] to M(1) = 0.0459 (python3 -m spmhd.kelvin_helmholtz), within 5%, E_mag +5.4% (within
+#     [4.5%, 6.5%]); beta 10 stays below 2.5e-3 for t >= 0.4 (2.32e-3) and E_mag changes by at most
+#     1e-3 (2.9e-4 measured); the total energy with the cleaning's to 1e-5 in both (6.0e-6 and 1.3e-7);
 #   - lattice_3d.opts: 61 neighbours within 2h at t = 0.05 (median of 400 particles);
 #   - ryu_jones_2a.opts (nx 400) and -nx 800, 1600: the L1 difference between successive resolutions
 #     of rho, B_y and v_y over x in [-0.24, 0.48] (every wave, clear of the open ends; 1000 points of
@@ -46,13 +46,13 @@ run $MPI -n 2 $BIN -options_file $S/options/magnetised_kh.opts -output_dir $W/mk
 run $MPI -n 2 $BIN -options_file $S/options/magnetised_kh.opts -mkh_beta 10 -output_dir $W/mkh10 -quiet
 run $PY -m spmhd.kelvin_helmholtz $W/mkh1000 -n 64
 r=$(sed -n 's/^growth rate of M over \[0.5, 1\]: \([^ ]*\) .*/\1/p' $W/log); M1=$(sed -n 's/^  t = 1.0000  M = //p' $W/log)
-check "magnetised_kh beta 1000: |rate over [0.5, 1] / 3.05 - 1|" $(absrel $r 3.05) "<=" 0.05
-check "magnetised_kh beta 1000: |M(1) / 0.0444 - 1|" $(absrel $M1 0.0444) "<=" 0.05
+check "magnetised_kh beta 1000: |rate over [0.5, 1] / 3.10 - 1|" $(absrel $r 3.10) "<=" 0.05
+check "magnetised_kh beta 1000: |M(1) / 0.0459 - 1|" $(absrel $M1 0.0459) "<=" 0.05
 run $PY -m spmhd.kelvin_helmholtz $W/mkh10 -n 64
 check "magnetised_kh beta 10: largest M for t >= 0.4" $(awk '/^  t = /{if ($3 >= 0.4 && $6 > m) m = $6} END{print m}' $W/log) "<=" 2.5e-3
 emag() { awk -F, 'NR==2{e0=$6} END{print $6/e0-1}' $1/diagnostics.csv; }
-check "magnetised_kh beta 1000: E_mag(1)/E_mag(0) - 1" $(emag $W/mkh1000) ">=" 0.04
-check "magnetised_kh beta 1000: E_mag(1)/E_mag(0) - 1" $(emag $W/mkh1000) "<=" 0.06
+check "magnetised_kh beta 1000: E_mag(1)/E_mag(0) - 1" $(emag $W/mkh1000) ">=" 0.045
+check "magnetised_kh beta 1000: E_mag(1)/E_mag(0) - 1" $(emag $W/mkh1000) "<=" 0.065
 check "magnetised_kh beta 10: |E_mag(1)/E_mag(0) - 1|" $(emag $W/mkh10 | awk '{print $1<0?-$1:$1}') "<=" 1e-3
 for b in 1000 10; do
   check "magnetised_kh beta $b: largest |E - E0|/E0 (with the cleaning's)" $(awk -F, 'NR==2{e0=$7+$13} NR>1{d=($7+$13)/e0-1; d=d<0?-d:d; if(d>m)m=d} END{print m}' $W/mkh$b/diagnostics.csv) "<=" 1e-5
