@@ -1,5 +1,5 @@
 # Helpers of the case scripts (cases.sh and the scripts in their own files; source it after setting NAME):
-# a scratch directory W removed on exit, MPI, fail, check, run and absrel.
+# a scratch directory W removed on exit, MPI, fail, check, run, absrel and absdiff.
 MPI="mpiexec --allow-run-as-root --oversubscribe"
 W=$(mktemp -d /tmp/spmhd-test-$NAME.XXXXXX); trap 'rm -rf "$W"' EXIT
 fail=0
@@ -8,3 +8,4 @@ check() { # check NAME VALUE OP LIMIT   (awk comparison, prints the number)
 }
 run() { "$@" > "$W/log" 2>&1 || { echo "FAIL command: $*"; cat "$W/log"; exit 1; }; }
 absrel() { awk -v a="$1" -v b="$2" 'BEGIN{d=a/b-1; print d<0?-d:d}'; }  # |a/b - 1|
+absdiff() { awk -v a="$1" -v b="$2" 'BEGIN{d=a-b; print d<0?-d:d}'; }  # |a - b|

@@ -26,20 +26,20 @@ NAME=shipped; source "$(dirname "$0")/helpers.sh"
 export PYTHONPATH=$S/python${PYTHONPATH:+:$PYTHONPATH}
 # current loop
 run $MPI -n 2 $BIN -options_file $S/options/current_loop.opts -output_dir $W/loop -quiet
-check "current_loop: E_mag(2)/E_mag(0) - 0.9946" $(awk -F, 'NR==2{e0=$6} END{d=$6/e0-0.9946; print d<0?-d:d}' $W/loop/diagnostics.csv) "<=" 1e-3
+check "current_loop: |E_mag(2)/E_mag(0) - 0.9946|" $(absdiff $(awk -F, 'NR==2{e0=$6} END{print $6/e0}' $W/loop/diagnostics.csv) 0.9946) "<=" 1e-3
 # MHD rotor
 run $MPI -n 2 $BIN -options_file $S/options/mhd_rotor.opts -output_dir $W/rotor -quiet
 run $PY $S/tests/cases/shipped_measures.py rotor $W/rotor
 cat $W/log
-check "mhd_rotor: |L/L0 - 0.3156|" $(awk -F': ' '/^angular momentum/{d=$2-0.3156; print d<0?-d:d}' $W/log) "<=" 0.02
-check "mhd_rotor: |aspect - 1.622|" $(awk -F': ' '/^aspect/{d=$2-1.622; print d<0?-d:d}' $W/log) "<=" 0.05
+check "mhd_rotor: |L/L0 - 0.3156|" $(absdiff $(awk -F': ' '/^angular momentum/{print $2}' $W/log) 0.3156) "<=" 0.02
+check "mhd_rotor: |aspect - 1.622|" $(absdiff $(awk -F': ' '/^aspect/{print $2}' $W/log) 1.622) "<=" 0.05
 # MHD blast
 run $MPI -n 2 $BIN -options_file $S/options/mhd_blast.opts -output_dir $W/blast -quiet
 run $PY $S/tests/cases/shipped_measures.py blast $W/blast
 cat $W/log
 for c in "cavity rho < 0.5 along B:0.30" "cavity rho < 0.5 across B:0.21" "hot region P > 0.5 along B:0.45" "hot region P > 0.5 across B:0.16"; do
   q=${c%:*}; want=${c##*:}
-  check "mhd_blast: |$q - $want|" $(awk -F': ' -v q="$q" '$1==q{d=$2-w; print d<0?-d:d}' w=$want $W/log) "<=" 0.01
+  check "mhd_blast: |$q - $want|" $(absdiff $(awk -F': ' -v q="$q" '$1==q{print $2}' $W/log) $want) "<=" 0.01
 done
 # magnetised Kelvin-Helmholtz, beta 1000 (as shipped) and 10
 run $MPI -n 2 $BIN -options_file $S/options/magnetised_kh.opts -output_dir $W/mkh1000 -quiet
