@@ -107,8 +107,10 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
   const bool cross = uimp != nullptr && heat_u;
   const PetscReal w_rate_c = cross ? 0.0 : 1.0;  // the conduction as a rate (global steps) or exchanged
   const PetscReal *kb = cross ? lp.kb.data() : nullptr;
-  std::vector<PetscReal> oCv = TightArray<PetscReal>((size_t)cap);  // C of each pair (below)
-  PetscReal *oC = oCv.data();
+  // C of each pair (below) and, exchanged, j's bin, completed step and whether it is not a boundary
+  // particle (1, else 0), gathered with j's row
+  std::vector<PetscReal> oCv = TightArray<PetscReal>((cross ? 4 : 1) * (size_t)cap);
+  PetscReal *oC = oCv.data(), *pkj = cross ? oC + cap : nullptr, *pwj = cross ? oC + 2 * cap : nullptr, *pfree = cross ? oC + 3 * cap : nullptr;
   if (pairs) {
     pairs->begin.assign(nown + 1, 0);
     pairs->j.clear();
@@ -139,6 +141,7 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       if (heat_u) pu[n] = xj[iu];
       if (INDUCTION && cleaning) ppsi[n] = lp.psi[j];
       if (alphaB_j) paB[n] = Q[(size_t)j * kNq + qAlphaB];
+      if (cross) pkj[n] = kb[2 * j], pwj[n] = kb[2 * j + 1], pfree[n] = Q[(size_t)j * kNq + qFlag] == 0 ? 1.0 : 0.0;
       n += (to_i || to_j) && (r2 < r2i || r2 < R2 * hj * hj) && r2 > 0;
     });
     npairs += n;
@@ -260,15 +263,16 @@ PetscErrorCode ForcePassT(const Params &par, const StateLayout &lay, const Neigh
       // the finer one of the pair, taken at its end (of the same bin: the longer of their steps,
       // which differ where the limiter woke one of them): i's unless j is a finer ghost (whose
       // rank takes both), j's when j is owned or coarser (a ghost of the same bin takes its own).
+      // (j's share is added to every j, 0 where it takes none.)
       const PetscReal ki = kb[2 * i], wi = kb[2 * i + 1];
       PetscReal simp = 0;
       for (PetscInt k = 0; k < n; ++k) {
         const PetscInt j = J[k];
-        const PetscReal kj = kb[2 * j], wj = kb[2 * j + 1], mj = Q[(size_t)j * kNq + qM];
+        const PetscReal kj = pkj[k], wj = pwj[k], mj = Q[(size_t)j * kNq + qM];
         const PetscReal wf = kj < ki ? wi : (kj > ki ? wj : std::max(wi, wj));
         const bool owned = j < nown;
-        if (owned || kj <= ki) simp += wf * mj * oC[k];
-        if ((owned || kj < ki) && Q[(size_t)j * kNq + qFlag] == 0) uimp[j] -= wf * mi * oC[k];
+        simp += owned || kj <= ki ? wf * mj * oC[k] : 0.0;
+        uimp[j] -= (owned || kj < ki) && pfree[k] != 0 ? wf * mi * oC[k] : 0.0;
       }
       if (to_i) uimp[i] += simp;
     }
