@@ -90,6 +90,7 @@ PetscErrorCode Sim::Run() {
     PetscCall(out_.Progress(wall0, dt, done ? PETSC_TRUE : PETSC_FALSE));
   }
   PetscCall(PetscLogStagePop());
+  PetscCall(out_.FinishWrites());  // (in the loop's time)
   const bool early = st_.Time() < ctl_.t_final - eps;
   if (early && (stop || st_.Step() - step0 >= ctl_.max_steps)) {
     // Stopped by -max_steps, a signal or -max_walltime: keep the state so that -restart continues from here.

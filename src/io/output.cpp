@@ -253,8 +253,7 @@ std::string Output::SnapName(PetscInt index) const {
 PetscErrorCode Output::WriteNext() {
   PetscFunctionBegin;
   last_written_ = SnapName(output_index_++);
-  PetscCall(WriteSnapshot(last_written_));
-  PetscCall(io::WriteXdmfSeries(m_.comm, m_.ctl.output_dir));
+  PetscCall(WriteSnapshot(last_written_, true, true));
   PetscFunctionReturn(0);
 }
 
@@ -264,8 +263,7 @@ PetscErrorCode Output::WriteNext() {
 PetscErrorCode Output::WriteStop() {
   PetscFunctionBegin;
   last_written_ = SnapName(output_index_);
-  PetscCall(WriteSnapshot(last_written_));
-  PetscCall(io::WriteXdmfSeries(m_.comm, m_.ctl.output_dir));
+  PetscCall(WriteSnapshot(last_written_, true));
   PetscFunctionReturn(0);
 }
 
@@ -313,10 +311,11 @@ io::SnapshotMeta Output::Meta() const {
 // Snapshot of the current swarm state: output fields from a density pass (the step's last one
 // where it saw these positions, Rhs::PrepareLocal), plus the
 // restart group (h guesses, switch state, leapfrog rate, dt) so a restart continues bit for bit.
-PetscErrorCode Output::WriteSnapshot(const std::string &path) {
+PetscErrorCode Output::WriteSnapshot(const std::string &path, bool series, bool background) {
   PetscFunctionBegin;
   PetscCall(PetscLogStagePush(ev.stage_io));
   PetscCall(PetscLogEventBegin(ev.output, 0, 0, 0, 0));
+  PetscCall(commit_.Wait(m_.comm));  // the last snapshot's files first
   SwarmFieldVec U;
   PetscCall(U.Create(store_.swarm, fields::kState));
   PetscCall(rhs_.Density(U));
@@ -388,10 +387,22 @@ PetscErrorCode Output::WriteSnapshot(const std::string &path) {
   std::vector<PetscReal> flagr;
   RestartFields(n, u, ra.aux.data(), ra.rate.data(), ra.flag.data(), &flagr, &all);
   const io::SnapshotMeta meta = Meta();
-  PetscCall(io::WriteSnapshot(m_.comm, path, meta, n, ra.gid.data(), all));
+  std::string tmp;
+  PetscCall(io::WriteSnapshot(m_.comm, path, meta, n, ra.gid.data(), all, &tmp));
+  // Rank 0 completes the files: the snapshot to disk under its name, then its XDMF and the series
+  // (which lists the snapshots present), so that no XDMF names a snapshot not yet complete.
   const std::string base = path.substr(path.find_last_of('/') + 1);
   const std::string xmf = path.substr(0, path.size() - 3) + ".xmf";
-  PetscCall(io::WriteXdmf(m_.comm, xmf, base, store_.GlobalCount(), st_.Time(), fields));
+  const std::string xtext = io::XdmfText(base, store_.GlobalCount(), st_.Time(), fields), dir = m_.ctl.output_dir;
+  io::BackgroundCommit::Job job = [tmp, path, xmf, xtext, dir, series](std::string *what) {
+    int err = io::CommitLocal(tmp, path);
+    if (err) *what = "Cannot complete snapshot " + path + " (from " + tmp + ")";
+    if (!err && (err = io::WriteReplacing(xmf, xtext))) *what = "Cannot write XDMF file " + xmf;
+    if (!err && series && (err = io::XdmfSeriesLocal(dir))) *what = "Cannot write XDMF series " + dir + "/snapshots.xmf";
+    return err;
+  };
+  if (background) PetscCall(commit_.Start(m_.comm, std::move(job)));
+  else PetscCall(commit_.Run(m_.comm, std::move(job)));
   PetscCall(ra.Restore());
   PetscCall(ua.Restore());
   PetscCall(U.Destroy());
@@ -411,6 +422,7 @@ PetscErrorCode Output::WriteCrash(std::string *path) {
   char name[64];
   std::snprintf(name, sizeof(name), "crash_%05d.h5", (int)st_.Step());
   *path = m_.ctl.output_dir + "/" + name;
+  PetscCall(commit_.Wait(m_.comm));
   PetscInt n;
   PetscCall(store_.LocalSize(&n));
   const PetscInt nv = lay_.nvar;

@@ -28,7 +28,10 @@ class Output {
   PetscErrorCode WriteNext();                    // the next snap_NNNNN.h5
   PetscErrorCode WriteStop();                    // a restart snapshot between output times (the next name, kept)
   PetscErrorCode WriteCrash(std::string *path);  // crash_NNNNN.h5: the state that failed the state guard
-  PetscErrorCode WriteSnapshot(const std::string &path);
+  // A snapshot with its XDMF (series: and the series file); background: its files completed
+  // in the background (io::BackgroundCommit), the time loop's snapshots.
+  PetscErrorCode WriteSnapshot(const std::string &path, bool series = false, bool background = false);
+  PetscErrorCode FinishWrites() { return commit_.Wait(m_.comm); }  // the snapshot in the background completed
   // Particles, time and output state from a snapshot (or from DIR's newest complete one), each row
   // validated as the state guard tests a step.
   PetscErrorCode ReadRestart(const std::string &file);
@@ -53,6 +56,7 @@ class Output {
   std::vector<std::pair<PetscReal, PetscReal>> emag_history_;  // (t, E_mag) of each diagnostics row (-fit_growth_from)
   ExactField exact_B_;
   std::string last_written_;
+  io::BackgroundCommit commit_;
   std::string SnapName(PetscInt index) const;
   io::SnapshotMeta Meta() const;
   void RestartFields(PetscInt n, const PetscReal *state, const PetscReal *aux, const PetscReal *rate, const PetscInt *flag,

@@ -6,6 +6,8 @@
 
 #include <dirent.h>
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <hdf5.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,6 +19,7 @@
 #include <functional>
 #include <numeric>
 #include <set>
+#include <system_error>
 #include <type_traits>
 #include <utility>
 
@@ -40,8 +43,9 @@ std::string XmlEscape(const std::string &s) {
   return o;
 }
 
+}  // namespace
+
 // Writes s to path through path.tmp and a rename, so a viewer never sees a half-written file.
-// Returns 0 or the errno of the failure.
 int WriteReplacing(const std::string &path, const std::string &s) {
   const std::string tmp = path + ".tmp";
   int err = 0;
@@ -54,32 +58,92 @@ int WriteReplacing(const std::string &path, const std::string &s) {
   return err;
 }
 
+int CommitLocal(const std::string &tmp, const std::string &path) {
+  int err = 0;
+  const int fd = open(tmp.c_str(), O_RDONLY);
+  if (fd < 0 || fsync(fd) != 0) err = errno ? errno : EIO;
+  if (fd >= 0) (void)close(fd);
+  if (!err && std::rename(tmp.c_str(), path.c_str()) != 0) err = errno ? errno : EIO;
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  const int dfd = err ? -1 : open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    (void)fsync(dfd);
+    (void)close(dfd);
+  }
+  if (err) (void)std::remove(tmp.c_str());
+  return err;
+}
+
+BackgroundCommit::~BackgroundCommit() {
+  if (!worker_.joinable()) return;
+  worker_.join();
+  if (err_) std::fprintf(stderr, "spmhd: %s: %s\n", what_.c_str(), std::strerror(err_));
+}
+
+PetscErrorCode BackgroundCommit::Start(MPI_Comm comm, Job job) {
+  PetscMPIInt rank;
+
+  PetscFunctionBegin;
+  PetscCall(Wait(comm));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) {
+    // The thread starts with every signal blocked: they stay with the main thread, where the run
+    // guard takes SIGTERM and SIGINT.
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_SETMASK, &all, &old);
+    bool started = true;
+    try {
+      worker_ = std::thread([this, job]() { err_ = job(&what_); });
+    } catch (const std::system_error &) {
+      started = false;
+    }
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    if (!started) err_ = job(&what_);  // no thread to be had: the job now
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode BackgroundCommit::Run(MPI_Comm comm, Job job) {
+  PetscMPIInt rank;
+
+  PetscFunctionBegin;
+  PetscCall(Wait(comm));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) err_ = job(&what_);
+  PetscCall(Wait(comm));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode BackgroundCommit::Wait(MPI_Comm comm) {
+  PetscFunctionBegin;
+  if (worker_.joinable()) worker_.join();
+  int err = err_;
+  err_ = 0;
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  if (err) {  // every rank names the file
+    char what[PETSC_MAX_PATH_LEN + 128] = "";
+    std::snprintf(what, sizeof what, "%s", what_.c_str());
+    PetscCallMPI(MPI_Bcast(what, (int)sizeof what, MPI_CHAR, 0, comm));
+    SETERRQ(comm, PETSC_ERR_FILE_WRITE, "%s: %s", what, std::strerror(err));
+  }
+  PetscFunctionReturn(0);
+}
+
+namespace {
+
 // ---------------------------------------------------------------------------------------------------
 // Writing helpers
 // ---------------------------------------------------------------------------------------------------
 
-// Rank 0, after the collective close: tmp to disk (fsync), renamed to path (atomic within a
-// directory), and the directory entry to disk. Collective: every rank returns rank 0's result.
+// CommitLocal on rank 0 after the collective close. Collective: every rank returns rank 0's result.
 PetscErrorCode CommitFile(MPI_Comm comm, const std::string &tmp, const std::string &path) {
   PetscMPIInt rank;
 
   PetscFunctionBegin;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  int err = 0;
-  if (rank == 0) {
-    const int fd = open(tmp.c_str(), O_RDONLY);
-    if (fd < 0 || fsync(fd) != 0) err = errno ? errno : EIO;
-    if (fd >= 0) (void)close(fd);
-    if (!err && std::rename(tmp.c_str(), path.c_str()) != 0) err = errno ? errno : EIO;
-    const size_t slash = path.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
-    const int dfd = err ? -1 : open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-    if (dfd >= 0) {
-      (void)fsync(dfd);
-      (void)close(dfd);
-    }
-    if (err) (void)std::remove(tmp.c_str());
-  }
+  int err = rank == 0 ? CommitLocal(tmp, path) : 0;
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
   PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot complete snapshot %s (from %s): %s", path.c_str(), tmp.c_str(), std::strerror(err));
   PetscFunctionReturn(0);
@@ -421,7 +485,7 @@ PetscErrorCode OpenForReading(MPI_Comm comm, const std::string &path, const char
 // -----------------------------------------------------------------------------------------------------
 
 PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const SnapshotMeta &meta, PetscInt nlocal,
-                             const PetscInt64 *ids, const std::vector<FieldView> &fields) {
+                             const PetscInt64 *ids, const std::vector<FieldView> &fields, std::string *uncommitted) {
   PetscMPIInt rank, size;
 
   PetscFunctionBegin;
@@ -657,13 +721,47 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &path, const Snaps
       SPMHD_H5CALL(comm, PETSC_ERR_LIB, kv.second.Close(), path, "closing group /%s", kv.first.c_str());
   }
   SPMHD_H5CALL(comm, PETSC_ERR_FILE_WRITE, file.Close(), path, "closing (flushing) the file");
-  PetscCall(CommitFile(comm, tmp, path));
+  if (uncommitted) *uncommitted = tmp;
+  else PetscCall(CommitFile(comm, tmp, path));
   PetscFunctionReturn(0);
 }
 
 // -----------------------------------------------------------------------------------------------------
 // WriteXdmf
 // -----------------------------------------------------------------------------------------------------
+
+std::string XdmfText(const std::string &h5_name, PetscInt64 nglobal, double time, const std::vector<FieldView> &fields) {
+  const std::string h5 = XmlEscape(h5_name);
+  const std::string n = std::to_string(nglobal);
+  auto item = [&](const std::string &dset, int ncomp, const char *numtype, int prec) {
+    return "        <DataItem Dimensions=\"" + n + (ncomp > 1 ? " " + std::to_string(ncomp) : std::string()) +
+           "\" NumberType=\"" + numtype + "\" Precision=\"" + std::to_string(prec) + "\" Format=\"HDF\">" + h5 +
+           ":" + XmlEscape(dset) + "</DataItem>\n";
+  };
+  char tbuf[64];
+  std::snprintf(tbuf, sizeof tbuf, "%.17g", time);
+  std::string s;
+  s += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n  <Domain>\n";
+  s += "    <Grid Name=\"particles\" GridType=\"Uniform\">\n";
+  s += std::string("      <Time Value=\"") + tbuf + "\"/>\n";
+  s += "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + n + "\" NodesPerElement=\"1\"/>\n";
+  s += "      <Geometry GeometryType=\"XYZ\">\n" + item("/particles/x", 3, "Float", 8) + "      </Geometry>\n";
+  s += "      <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n" +
+       item("/particles/id", 1, "Int", 8) + "      </Attribute>\n";
+  for (const FieldView &f : fields) {
+    if (f.group == "particles" && f.name == "x") continue; // the geometry
+    const char *type = f.ncomp == 1   ? "Scalar"
+                       : f.ncomp == 3 ? "Vector"
+                       : f.ncomp == 6 ? "Tensor6"
+                       : f.ncomp == 9 ? "Tensor"
+                                      : "Matrix";
+    const std::string label = f.group == "particles" ? f.name : f.group + "/" + f.name;
+    s += "      <Attribute Name=\"" + XmlEscape(label) + "\" AttributeType=\"" + type + "\" Center=\"Node\">\n" +
+         item("/" + f.group + "/" + f.name, f.ncomp, "Float", 8) + "      </Attribute>\n";
+  }
+  s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  return s;
+}
 
 PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::string &h5_name, PetscInt64 nglobal,
                          double time, const std::vector<FieldView> &fields) {
@@ -681,37 +779,7 @@ PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::
 
   int err = 0; // errno of a failure on rank 0
   if (rank == 0) {
-    const std::string h5 = XmlEscape(h5_name);
-    const std::string n = std::to_string(nglobal);
-    auto item = [&](const std::string &dset, int ncomp, const char *numtype, int prec) {
-      return "        <DataItem Dimensions=\"" + n + (ncomp > 1 ? " " + std::to_string(ncomp) : std::string()) +
-             "\" NumberType=\"" + numtype + "\" Precision=\"" + std::to_string(prec) + "\" Format=\"HDF\">" + h5 +
-             ":" + XmlEscape(dset) + "</DataItem>\n";
-    };
-    char tbuf[64];
-    std::snprintf(tbuf, sizeof tbuf, "%.17g", time);
-    std::string s;
-    s += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n  <Domain>\n";
-    s += "    <Grid Name=\"particles\" GridType=\"Uniform\">\n";
-    s += std::string("      <Time Value=\"") + tbuf + "\"/>\n";
-    s += "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + n + "\" NodesPerElement=\"1\"/>\n";
-    s += "      <Geometry GeometryType=\"XYZ\">\n" + item("/particles/x", 3, "Float", 8) + "      </Geometry>\n";
-    s += "      <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n" +
-         item("/particles/id", 1, "Int", 8) + "      </Attribute>\n";
-    for (const FieldView &f : fields) {
-      if (f.group == "particles" && f.name == "x") continue; // the geometry
-      const char *type = f.ncomp == 1   ? "Scalar"
-                         : f.ncomp == 3 ? "Vector"
-                         : f.ncomp == 6 ? "Tensor6"
-                         : f.ncomp == 9 ? "Tensor"
-                                        : "Matrix";
-      const std::string label = f.group == "particles" ? f.name : f.group + "/" + f.name;
-      s += "      <Attribute Name=\"" + XmlEscape(label) + "\" AttributeType=\"" + type + "\" Center=\"Node\">\n" +
-           item("/" + f.group + "/" + f.name, f.ncomp, "Float", 8) + "      </Attribute>\n";
-    }
-    s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
-
-    err = WriteReplacing(xmf_path, s);
+    err = WriteReplacing(xmf_path, XdmfText(h5_name, nglobal, time, fields));
   }
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
   PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot write XDMF file %s: %s", xmf_path.c_str(), std::strerror(err));
@@ -722,53 +790,56 @@ PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::
 // WriteXdmfSeries
 // -----------------------------------------------------------------------------------------------------
 
+int XdmfSeriesLocal(const std::string &dir) {
+  int err = 0;
+  // Snapshot indices present: snap_<digits>.h5 with its snap_<digits>.xmf beside it.
+  std::vector<std::pair<long long, std::string>> snaps;
+  if (DIR *d = opendir(dir.c_str())) {
+    while (const dirent *e = readdir(d)) {
+      const std::string n = e->d_name;
+      if (n.size() <= 8 || n.compare(0, 5, "snap_") != 0 || n.compare(n.size() - 3, 3, ".h5") != 0) continue;
+      const std::string digits = n.substr(5, n.size() - 8);
+      if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+      snaps.emplace_back(std::stoll(digits), n.substr(0, n.size() - 3));
+    }
+    closedir(d);
+  } else err = errno ? errno : EIO;
+  std::sort(snaps.begin(), snaps.end());
+  std::string s;
+  s += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n  <Domain>\n";
+  s += "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto &sn : snaps) {
+    // The grid of the snapshot's own XDMF (WriteXdmf), renamed after the snapshot and indented.
+    FILE *fp = std::fopen((dir + "/" + sn.second + ".xmf").c_str(), "r");
+    if (!fp) continue;
+    std::string x;
+    char buf[4096];
+    for (size_t k; (k = std::fread(buf, 1, sizeof buf, fp)) > 0;) x.append(buf, k);
+    std::fclose(fp);
+    const size_t b = x.find("<Grid "), e = x.rfind("</Grid>");
+    if (b == std::string::npos || e == std::string::npos || e < b) continue;
+    std::string g = x.substr(b, e + 7 - b);
+    const std::string from = "Name=\"particles\"";
+    const size_t nm = g.find(from);
+    if (nm != std::string::npos && nm < g.find('>')) g.replace(nm, from.size(), "Name=\"" + XmlEscape(sn.second) + "\"");
+    std::string ind = "      ";
+    for (char c : g) {
+      ind += c;
+      if (c == '\n') ind += "  ";
+    }
+    s += ind + "\n";
+  }
+  s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  if (!err) err = WriteReplacing(dir + "/snapshots.xmf", s);
+  return err;
+}
+
 PetscErrorCode WriteXdmfSeries(MPI_Comm comm, const std::string &dir) {
   PetscMPIInt rank;
 
   PetscFunctionBegin;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  int err = 0; // errno of a failure on rank 0
-  if (rank == 0) {
-    // Snapshot indices present: snap_<digits>.h5 with its snap_<digits>.xmf beside it.
-    std::vector<std::pair<long long, std::string>> snaps;
-    if (DIR *d = opendir(dir.c_str())) {
-      while (const dirent *e = readdir(d)) {
-        const std::string n = e->d_name;
-        if (n.size() <= 8 || n.compare(0, 5, "snap_") != 0 || n.compare(n.size() - 3, 3, ".h5") != 0) continue;
-        const std::string digits = n.substr(5, n.size() - 8);
-        if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
-        snaps.emplace_back(std::stoll(digits), n.substr(0, n.size() - 3));
-      }
-      closedir(d);
-    } else err = errno ? errno : EIO;
-    std::sort(snaps.begin(), snaps.end());
-    std::string s;
-    s += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n  <Domain>\n";
-    s += "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (const auto &sn : snaps) {
-      // The grid of the snapshot's own XDMF (WriteXdmf), renamed after the snapshot and indented.
-      FILE *fp = std::fopen((dir + "/" + sn.second + ".xmf").c_str(), "r");
-      if (!fp) continue;
-      std::string x;
-      char buf[4096];
-      for (size_t k; (k = std::fread(buf, 1, sizeof buf, fp)) > 0;) x.append(buf, k);
-      std::fclose(fp);
-      const size_t b = x.find("<Grid "), e = x.rfind("</Grid>");
-      if (b == std::string::npos || e == std::string::npos || e < b) continue;
-      std::string g = x.substr(b, e + 7 - b);
-      const std::string from = "Name=\"particles\"";
-      const size_t nm = g.find(from);
-      if (nm != std::string::npos && nm < g.find('>')) g.replace(nm, from.size(), "Name=\"" + XmlEscape(sn.second) + "\"");
-      std::string ind = "      ";
-      for (char c : g) {
-        ind += c;
-        if (c == '\n') ind += "  ";
-      }
-      s += ind + "\n";
-    }
-    s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
-    if (!err) err = WriteReplacing(dir + "/snapshots.xmf", s);
-  }
+  int err = rank == 0 ? XdmfSeriesLocal(dir) : 0;  // errno of a failure on rank 0
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
   PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot write XDMF series %s/snapshots.xmf: %s", dir.c_str(),
              std::strerror(err));
