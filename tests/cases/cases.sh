@@ -268,6 +268,11 @@ bad_input)
   head -c 20000 $W/t/snap_00000.h5 > $W/trunc.h5
   expect "$W/trunc.h5" $BIN -setup sod -nx 50 -restart $W/trunc.h5 -output_dir $W/x
   expect "output_dir: cannot create directory /proc/spmhd" $BIN -setup sod -nx 50 -output_dir /proc/spmhd
+  # A snapshot that cannot take its name (a directory holds it): completed in the background, the
+  # run stops at the next snapshot naming it, on every rank, and snapshot 0 stays complete.
+  mkdir -p $W/blocked/snap_00001.h5/x
+  expect "Cannot complete snapshot $W/blocked/snap_00001.h5" $MPI -n 2 $BIN -setup sod -nx 50 -t_final 0.02 -output_dt 0.005 -output_dir $W/blocked
+  [ -f $W/blocked/snap_00000.h5 ] && [ ! -e $W/blocked/snap_00001.h5.tmp ] || { echo "FAIL snapshot 0 missing or snapshot 1's temporary file left"; ls $W/blocked; fail=1; }
   # Options that no component reads: an error naming the option and the nearest known one.
   printf -- '-setup sod\n-mhd_cleanign dedner\n' > $W/typo.opts
   expect "mhd_cleanign.*nearest known option: -mhd_cleaning" $BIN -options_file $W/typo.opts -output_dir $W/x
