@@ -46,7 +46,7 @@ struct Options {
   PetscInt field = 0, mode = 0, plane = 0, profile = 0, reference = 0, kernel = 0;
   PetscBool kernel_set = PETSC_FALSE, log = PETSC_FALSE, normalise = PETSC_FALSE;
   PetscBool slice_set = PETSC_FALSE, vmin_set = PETSC_FALSE, vmax_set = PETSC_FALSE, centre_set = PETSC_FALSE;
-  PetscBool region_set = PETSC_FALSE, rmax_set = PETSC_FALSE, montage = PETSC_FALSE;
+  PetscBool region_set = PETSC_FALSE, rmax_set = PETSC_FALSE, montage = PETSC_FALSE, mode_set = PETSC_FALSE;
   PetscReal slice_pos = 0, vmin = 0, vmax = 1, centre[3] = {0, 0, 0}, region[4] = {0, 1, 0, 1}, rmax = 0;
   PetscInt npix[2] = {512, 0}, nnpix = 2, npts = 256, ncentre = 3, nregion = 4, montage_cols = 0;
 };
@@ -61,7 +61,7 @@ PetscErrorCode GetOptions(Options *o) {
   PetscCall(PetscOptionsString("-o", "Output file (default image.png, or profile.csv with --profile)", "", o->out,
                                o->out, sizeof o->out, nullptr));
   PetscCall(PetscOptionsEList("-render", "3D maps: column-integrated or cross-section", "", kModes, 2, kModes[0],
-                              &o->mode, nullptr));
+                              &o->mode, &o->mode_set));
   PetscCall(PetscOptionsEList("-plane", "Plane of the map (3D)", "", kPlanes, 3, kPlanes[0], &o->plane, nullptr));
   PetscCall(PetscOptionsReal("-slice_pos", "Cross-section position along the plane normal (default: domain centre)",
                              "", o->slice_pos, &o->slice_pos, &o->slice_set));
@@ -161,6 +161,11 @@ PetscErrorCode WriteImage(const Options &o, const Particles &p) {
   const std::string field = kFieldNames[o.field], out = o.out[0] ? o.out : "image.png";
   MapSpec spec;
   spec.mode = o.mode == 0 ? Mode::Column : Mode::Slice;
+  // A 2D map is the field itself: neither a column nor a cross-section (InterpolateMap).
+  PetscCheck(p.dim == 3 || !o.mode_set, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-render %s: a %dD snapshot's map is the field itself (3D only)",
+             kModes[o.mode], p.dim);
+  PetscCheck(!o.slice_set || (p.dim == 3 && spec.mode == Mode::Slice), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+             "-slice_pos: only with -render slice on a 3D snapshot");
   const int planes[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};
   spec.ia = planes[o.plane][0], spec.ib = planes[o.plane][1], spec.ic = planes[o.plane][2];
   spec.zslice = o.slice_set ? o.slice_pos : 0.5 * (p.lo[spec.ic] + p.hi[spec.ic]);
@@ -191,6 +196,13 @@ PetscErrorCode WriteImage(const Options &o, const Particles &p) {
              "-vmax %g: must be positive with -log", (double)o.vmax);
   PetscCheck(std::isfinite(lo) || (o.vmin_set && o.vmax_set), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "-field %s: no positive pixel value for -log (give -vmin and -vmax)", field.c_str());
+  if (o.log) {  // a signed field: its non-positive pixels have no logarithm
+    size_t nonpos = 0;
+    for (double v : g.v) nonpos += !(v > 0);
+    if (nonpos)
+      PetscCall(PetscPrintf(PETSC_COMM_SELF, "spmhd-render: -log: %zu of %zu pixels of %s are not positive (shown at the bottom of the scale)\n",
+                            nonpos, g.v.size(), field.c_str()));
+  }
   is.vmin = o.vmin_set ? scaled(o.vmin) : lo;
   is.vmax = o.vmax_set ? scaled(o.vmax) : hi;
   PetscCheck(is.vmax >= is.vmin, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-vmin/-vmax: vmin %g > vmax %g",

@@ -58,6 +58,14 @@ cli)
   expect_error "stray argument" "argument 'junk'" $R $S junk -field rho -o $W/m.png
   $R $S -field rho -render slice -npix 32 -vmin -0.5 -vmax 4 -o $W/neg.png > /dev/null 2>&1 && echo "ok   a negative option value is not a stray argument" \
     || { echo "FAIL -vmin -0.5 refused"; fail=1; }
+  # Options with nothing to choose: -render on a 2D snapshot (its map is the field), -slice_pos
+  # without a cross-section; -log on a signed field says how many pixels it cannot show (Orszag-Tang
+  # at t = 0: v_x = -sin(2 pi y), half the map negative).
+  expect_error "-render on a 2D snapshot" "-render slice: a 2D snapshot" $R $W/lattice2d.h5 -field rho -render slice -o $W/m.png
+  expect_error "-slice_pos with a column map" "-slice_pos: only with -render slice" $R $S -field rho -slice_pos 0.3 -o $W/m.png
+  $B/bin/spmhd -setup orszag_tang -nx 16 -t_final 0 -output_dir $W/ot -quiet > /dev/null 2>&1 || { echo "FAIL Orszag-Tang snapshot"; fail=1; }
+  n=$($R $W/ot/snap_00000.h5 -field vx -log -npix 32 -o $W/v.png | sed -n 's/.*-log: \([0-9]*\) of 1024 pixels of vx are not positive.*/\1/p')
+  check "-log: non-positive pixels of v_x in a 32x32 map" "${n:-0}" "==" 512
   $R -help > $W/help 2>&1 && grep -q -- "-render <now column" $W/help && echo "ok   -help lists -render" || { echo "FAIL -help"; fail=1; }
   ;;
 montage)
