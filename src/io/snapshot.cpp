@@ -787,7 +787,7 @@ PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::
 }
 
 // -----------------------------------------------------------------------------------------------------
-// WriteXdmfSeries
+// XdmfSeriesLocal
 // -----------------------------------------------------------------------------------------------------
 
 int XdmfSeriesLocal(const std::string &dir) {
@@ -832,18 +832,6 @@ int XdmfSeriesLocal(const std::string &dir) {
   s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
   if (!err) err = WriteReplacing(dir + "/snapshots.xmf", s);
   return err;
-}
-
-PetscErrorCode WriteXdmfSeries(MPI_Comm comm, const std::string &dir) {
-  PetscMPIInt rank;
-
-  PetscFunctionBegin;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  int err = rank == 0 ? XdmfSeriesLocal(dir) : 0;  // errno of a failure on rank 0
-  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
-  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot write XDMF series %s/snapshots.xmf: %s", dir.c_str(),
-             std::strerror(err));
-  PetscFunctionReturn(0);
 }
 
 // -----------------------------------------------------------------------------------------------------

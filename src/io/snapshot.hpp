@@ -74,12 +74,12 @@ std::string XdmfText(const std::string &h5_name, PetscInt64 nglobal, double time
 PetscErrorCode WriteXdmf(MPI_Comm comm, const std::string &xmf_path, const std::string &h5_name, PetscInt64 nglobal,
                          double time, const std::vector<FieldView> &fields);
 
-// Rank 0 (re)writes DIR/snapshots.xmf: one XDMF temporal collection (GridType Collection,
+// (Re)writes DIR/snapshots.xmf: one XDMF temporal collection (GridType Collection,
 // CollectionType Temporal) holding the grid of every DIR/snap_NNNNN.xmf whose snap_NNNNN.h5 is
 // present, in index order, each with its own time. Built from the directory, so it stays right
-// after a restart or when snapshots are removed. Collective (every rank returns rank 0's result).
-PetscErrorCode WriteXdmfSeries(MPI_Comm comm, const std::string &dir);
-int XdmfSeriesLocal(const std::string &dir);  // rank 0's part (no MPI): 0 or the errno of the failure
+// after a restart or when snapshots are removed. Rank 0's work (no MPI, run by
+// BackgroundCommit's jobs): 0 or the errno of the failure.
+int XdmfSeriesLocal(const std::string &dir);
 
 struct SnapshotData {
   SnapshotMeta meta;
