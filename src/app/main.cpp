@@ -109,10 +109,9 @@ void HugePagesExec(char **argv) {
   (void)argv;
 #endif
 }
-}  // namespace
 
-int main(int argc, char **argv) {
-  HugePagesExec(argv);
+// The driver after MPI's start: its exit status.
+int Main(int argc, char **argv) {
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(PetscPushErrorHandler(OneLineError, nullptr));
   int stop_signal = 0;
@@ -133,4 +132,17 @@ int main(int argc, char **argv) {
   PetscCall(PetscPopErrorHandler());
   PetscCall(PetscFinalize());
   return 0;
+}
+}  // namespace
+
+int main(int argc, char **argv) {
+  HugePagesExec(argv);
+  // MPI with its threads funnelled: the snapshots are completed by a thread of rank 0 that makes
+  // no MPI call (io::BackgroundCommit), which MPI_THREAD_SINGLE, what PetscInitialize asks for,
+  // does not allow; PETSc then leaves MPI_Finalize to the driver.
+  int provided = MPI_THREAD_SINGLE;
+  if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) return 1;
+  const int status = Main(argc, argv);
+  MPI_Finalize();
+  return status;
 }

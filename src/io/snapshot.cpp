@@ -87,7 +87,10 @@ PetscErrorCode BackgroundCommit::Start(MPI_Comm comm, Job job) {
   PetscFunctionBegin;
   PetscCall(Wait(comm));
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (rank == 0) {
+  int level = MPI_THREAD_SINGLE;  // (the driver's MPI funnels threads; a code that embeds spmhd may give a single one)
+  PetscCallMPI(MPI_Query_thread(&level));
+  if (rank == 0 && level < MPI_THREAD_FUNNELED) err_ = job(&what_);  // no other thread allowed: the job now
+  else if (rank == 0) {
     // The thread starts with every signal blocked: they stay with the main thread, where the run
     // guard takes SIGTERM and SIGINT.
     sigset_t all, old;
