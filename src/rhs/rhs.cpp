@@ -726,6 +726,7 @@ PetscErrorCode Rhs::MagneticFieldLocal(bool compact) {
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
   PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
   if (!direct) PetscCall(halo_.Bcast(3, lp_.B.data(), -1));
+  if (lp_.nvpx > 0) PetscCall(halo_.Bcast(lp_.nvpx, lp_.vpx.data(), -1));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
   PetscCall(MhdCleaningSpeed(comm_, par_, lp_));
   lp_.sigma_clean = MhdCleanSigma(par_);
