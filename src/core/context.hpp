@@ -63,7 +63,6 @@ struct MhdParams {
   PetscBool vp_smooth = PETSC_FALSE;      // kernel-average B = curl A before the force uses it
   VpForce vp_force = VpForce::Maxwell;    // force with the vector potential: Maxwell stress, or -grad E_mag(x) of B = curl A
   VpCurl vp_curl = VpCurl::Difference;    // gradient of curl A: SPH difference form, or exact for linear fields
-  PetscReal vp_pair = 0.0;                // weight of the pair form in the variational force's E_mag (planar 2D)
   PetscReal ep_diss = 0.0;                // alpha_B of the artificial dissipation of the Euler potentials
   PotentialBackground bg;
 };

@@ -148,7 +148,7 @@ PetscErrorCode Sim::SetFromOptions() {
 
   MhdParams &mp = par_.mhd;
   PetscInt fm;
-  PetscBool gauge_set, vp_smooth_set, vp_force_set, vp_curl_set, vp_pair_set, ep_diss_set;
+  PetscBool gauge_set, vp_smooth_set, vp_force_set, vp_curl_set, ep_diss_set;
   PetscOptionsBegin(comm_, Prefix(), "spmhd ideal MHD", "MHD");
   PetscCall(PetscOptionsBool("-mhd", "Evolve a magnetic field (default: on for MHD setups)", "", mp.on, &mp.on, nullptr));
   PetscCall(PetscOptionsReal("-mhd_mu0", "Vacuum permeability in code units", "", mp.mu0, &mp.mu0, nullptr));
@@ -182,8 +182,6 @@ PetscErrorCode Sim::SetFromOptions() {
   PetscInt vpf = (PetscInt)mp.vp_force;
   PetscCall(PetscOptionsEList("-mhd_vp_force", "Force with the vector potential: Maxwell stress of B = curl A, or variational (-grad of E_mag: energy-conserving)",
                               "", kVpForceNames, 2, kVpForceNames[vpf], &vpf, &vp_force_set));
-  PetscCall(PetscOptionsReal("-mhd_vp_pair_weight", "Variational force: weight of the pair form of E_mag (1 - weight: E_mag of curl A), planar 2D", "",
-                             mp.vp_pair, &mp.vp_pair, &vp_pair_set));
   mp.vp_force = (VpForce)vpf;
   PetscInt vpc = (PetscInt)mp.vp_curl;
   PetscCall(PetscOptionsEList("-mhd_vp_curl", "Gradient in B = curl A: SPH difference form, or corrected (exact for linear A on any particle arrangement)",
@@ -210,18 +208,14 @@ PetscErrorCode Sim::SetFromOptions() {
              "-kinematic_particles fixed with -mhd_formulation b needs -mhd_induction b (the Eulerian induction has no B/rho form)");
   PetscCheck(kp.k > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-roberts_k must be positive (got %g)", (double)kp.k);
   const bool potentials = mp.formulation != Formulation::B;
-  PetscCheck(!(gauge_set || vp_smooth_set || vp_force_set || vp_curl_set || vp_pair_set) || mp.formulation == Formulation::VectorPotential, comm_,
-             PETSC_ERR_ARG_INCOMP, "-mhd_vp_gauge, -mhd_vp_smooth, -mhd_vp_force, -mhd_vp_curl and -mhd_vp_pair_weight need -mhd_formulation vector_potential");
-  PetscCheck(mp.vp_pair >= 0 && mp.vp_pair <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_vp_pair_weight must be in [0, 1] (got %g)", (double)mp.vp_pair);
-  PetscCheck(mp.vp_pair == 0 || (mp.vp_force == VpForce::Variational && mp.vp_curl == VpCurl::Corrected && par_.dim == 2), comm_,
-             PETSC_ERR_ARG_INCOMP,
-             "-mhd_vp_pair_weight needs -mhd_vp_force variational, -mhd_vp_curl corrected and -dim 2 (the pair form is that of a planar field)");
-  PetscCheck(mp.vp_force == VpForce::Maxwell ||
+  PetscCheck(!(gauge_set || vp_smooth_set || vp_force_set || vp_curl_set) || mp.formulation == Formulation::VectorPotential, comm_,
+             PETSC_ERR_ARG_INCOMP, "-mhd_vp_gauge, -mhd_vp_smooth, -mhd_vp_force and -mhd_vp_curl need -mhd_formulation vector_potential");
+  PetscCheck(mp.vp_force != VpForce::Variational ||
                  (mp.vp_gauge == VpGauge::PseudoLorenz && !mp.vp_smooth && !mp.divb_subtract &&
                   kp.flow == KinematicFlow::None),
              comm_, PETSC_ERR_ARG_INCOMP,
-             "-mhd_vp_force %s is the gradient of E_mag under the pseudo-Lorenz advection of A: not with "
-             "-mhd_vp_gauge none, -mhd_vp_smooth, -mhd_divb_subtract or -kinematic_flow (no forces)", kVpForceNames[(int)mp.vp_force]);
+             "-mhd_vp_force variational is the gradient of E_mag of curl A under the pseudo-Lorenz advection of A: not with "
+             "-mhd_vp_gauge none, -mhd_vp_smooth, -mhd_divb_subtract or -kinematic_flow (no forces)");
   PetscCheck(!ep_diss_set || mp.formulation == Formulation::EulerPotentials, comm_, PETSC_ERR_ARG_INCOMP,
              "-mhd_ep_diss needs -mhd_formulation euler_potentials");
   PetscCheck(mp.ep_diss >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-mhd_ep_diss must be >= 0 (got %g)", (double)mp.ep_diss);
@@ -262,7 +256,7 @@ PetscErrorCode Sim::SetFromOptions() {
     PetscCall(FirstOptionSet(Prefix(),
                              {"-mhd_mu0", "-mhd_induction", "-mhd_divb_subtract", "-mhd_divb_subtract_beta", "-mhd_cleaning", "-mhd_clean_ch_factor",
                               "-mhd_clean_sigma", "-mhd_clean_heat", "-mhd_smooth_every", "-mhd_ar", "-mhd_ar_alpha", "-mhd_formulation", "-mhd_vp_gauge",
-                              "-mhd_vp_smooth", "-mhd_vp_force", "-mhd_vp_curl", "-mhd_vp_pair_weight", "-mhd_ep_diss", "-mhd_eta_cfl", "-mhd_eta_implicit", "-mhd_eta_split"},
+                              "-mhd_vp_smooth", "-mhd_vp_force", "-mhd_vp_curl", "-mhd_ep_diss", "-mhd_eta_cfl", "-mhd_eta_implicit", "-mhd_eta_split"},
                              &o));
     PetscCheck(!o || mp.on, comm_, PETSC_ERR_ARG_INCOMP, "%s has no effect: this run has no magnetic field (-setup %s is hydrodynamic; -mhd turns a field on)", o,
                m_.setup.c_str());

@@ -55,7 +55,7 @@ PetscErrorCode MagneticDiagnostics(Model &md, Rhs &rhs, Vec U, Diagnostics *dg) 
       if (lay.ipsi >= 0) psi = psifac * u[p * lay.nvar + lay.ipsi];
     }
     const PetscReal B2 = B[0] * B[0] + B[1] * B[1] + B[2] * B[2];
-    loc[0] += lp.emag.empty() ? 0.5 * m * B2 / (mu0 * rho) : lp.emag[p];
+    loc[0] += 0.5 * m * B2 / (mu0 * rho);
     if (lay.ipsi >= 0 && ch2 > 0) loc[1] += 0.5 * m * psi * psi / (mu0 * ch2 * rho);
     if (B2 > 0 && lp.Q(p, qFlag) == 0) {
       const PetscReal e = lp.Q(p, qH) * std::fabs(dB[p]) / std::sqrt(B2);

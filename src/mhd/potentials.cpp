@@ -12,8 +12,9 @@ namespace spmhd {
 
 namespace {
 
-constexpr PetscInt kVpc = 27;  // LocalParticles::vpx of the corrected curl's variational force: U, V, G (3 x 3, row-major)
-constexpr PetscInt kVpp = 2;   // LocalParticles::vpx of the pair form, after the corrected curl's: c_i, lambda_i (PairwiseForceT)
+// LocalParticles::vpx of the corrected curl (3 x 3 matrices, row-major): U for the heating of the artificial resistivity,
+// U, V and G for the variational force (CorrectedUV)
+constexpr PetscInt kVpU = 9, kVpUVG = 27;
 
 inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -271,10 +272,10 @@ inline bool InverseMoment(int dim, const PetscReal M[3][3], PetscReal C[3][3]) {
 // K1 = sum_j m_j dF_ij/dh rhat (A'_i - A'_j)^T, K2 = sum_j m_j dF_ij/dh rhat (x_i - x_j)^T, h' = -h/(d rho), and
 // drho_i = (1/Omega_i) sum_j m_j F_ij rhat.d(x_i - x_j) (grad-h). The ghosts receive U, V (and G) in LocalParticles::vpx.
 // The derivation is ours, on the pattern of Price (2010, MNRAS 401, 1475, sec. 3) with the gradient of Bonet & Lok (1999).
-// Stores U_i, V_i, G_i at out (row-major) and returns P_i.
+// Stores U_i (width kVpU) or U_i, V_i, G_i (kVpUVG) at out and returns P_i.
 PetscReal CorrectedUV(const Params &par, const LocalParticles &lp, PetscInt i, const PetscReal C[3][3], const PetscReal G[3][3],
-                      const PetscReal K1[3][3], const PetscReal K2[3][3], PetscReal weight, PetscReal *out) {
-  const PetscReal *B = lp.Bv(i), rho = lp.Q(i, qRho), m = weight * lp.Q(i, qM), mu0 = par.mhd.mu0;
+                      const PetscReal K1[3][3], const PetscReal K2[3][3], PetscInt width, PetscReal *out) {
+  const PetscReal *B = lp.Bv(i), rho = lp.Q(i, qRho), m = lp.Q(i, qM), mu0 = par.mhd.mu0;
   PetscReal T[3], L[3][3], U[3][3], V[3][3];
   for (int l = 0; l < 3; ++l) T[l] = m * B[l] / (mu0 * rho);
   L[0][0] = L[1][1] = L[2][2] = 0;  // Lambda_kl = eps_mkl T_m
@@ -291,7 +292,8 @@ PetscReal CorrectedUV(const Params &par, const LocalParticles &lp, PetscInt i, c
       for (int n = 0; n < 3; ++n) V[k][l] += U[k][n] * G[l][n];
       UK1 += U[k][l] * K1[k][l];
       VK2 += V[k][l] * K2[k][l];
-      out[3 * k + l] = U[k][l], out[9 + 3 * k + l] = V[k][l], out[18 + 3 * k + l] = G[k][l];
+      out[3 * k + l] = U[k][l];
+      if (width == kVpUVG) out[9 + 3 * k + l] = V[k][l], out[18 + 3 * k + l] = G[k][l];
     }
   const PetscReal e = 0.5 * (T[0] * B[0] + T[1] * B[1] + T[2] * B[2]), hp = -lp.Q(i, qH) / (par.dim * rho);
   return hp * (UK1 - VK2) - e / rho;
@@ -306,8 +308,8 @@ inline void MatVec(const PetscReal *X, const PetscReal v[3], PetscReal y[3]) {
   for (int k = 0; k < 3; ++k) y[k] = X[3 * k] * v[0] + X[3 * k + 1] * v[1] + X[3 * k + 2] * v[2];
 }
 
-// Y_p = dE_mag/dA'_p of the corrected curl: Y_p = sum_j [m_j U_p^T g_pj - m_p U_j^T g_jp] = sum_j [m_j F_p + m_p F_j U_j^T U_p^-T] ...
-// written out, with g_pj = F_p(r) rhat and g_jp = -F_j(r) rhat (rhat = (x_p - x_j)/r): Y_p = sum_j (m_j F_p U_p^T + m_p F_j U_j^T) rhat.
+// Y_p = dE_mag/dA'_p of the corrected curl, Y_p = sum_j [m_j U_p^T g_pj - m_p U_j^T g_jp]; with g_pj = F_p(r) rhat and
+// g_jp = -F_j(r) rhat (rhat = (x_p - x_j)/r): Y_p = sum_j (m_j F_p U_p^T + m_p F_j U_j^T) rhat.
 template <class K>
 void EnergyGradientCorrectedT(const Params &par, const NeighbourList &nl, const LocalParticles &lp, std::vector<PetscReal> &Y) {
   const int dim = (int)par.dim;
@@ -343,7 +345,7 @@ PetscErrorCode VariationalForceCorrectedT(const Params &par, const StateLayout &
   PetscFunctionBegin;
   const int dim = (int)par.dim;
   const PetscInt nv = lay.nvar, iA = lay.iA, iv = lay.iv;
-  const PetscReal mu0 = par.mhd.mu0, *Bext = par.mhd.bg.Bext.data(), wt = 1 - par.mhd.vp_pair;  // its share of the Maxwell stress
+  const PetscReal mu0 = par.mhd.mu0, *Bext = par.mhd.bg.Bext.data();
   for (PetscInt p = 0; p < lp.nown; ++p) {
     if (lp.Q(p, qFlag) != 0) continue;
     const PetscReal *xp = lp.X(p), *Ap = xp + iA, *Bp = lp.Bv(p), *vp = &lp.vpx[lp.nvpx * p];
@@ -368,7 +370,7 @@ PetscErrorCode VariationalForceCorrectedT(const Params &par, const StateLayout &
         const KernelDerivs kd = KernelAt<K>(dim, r, hp);
         PetscReal w[3];
         W(vp, kd, Pp, Op, w);
-        const PetscReal wm = wt * mj * kd.F / (Op * rhop * rhop * mu0), Bpr = Bp[0] * rhat[0] + Bp[1] * rhat[1] + Bp[2] * rhat[2];
+        const PetscReal wm = mj * kd.F / (Op * rhop * rhop * mu0), Bpr = Bp[0] * rhat[0] + Bp[1] * rhat[1] + Bp[2] * rhat[2];
         for (int l = 0; l < 3; ++l) a[l] -= mj / mp * w[l] + wm * (Bp[l] * Bpr - 0.5 * B2p * rhat[l]);
       }
       if (in_j) {  // +w_jp, and the Maxwell stress at h_j taken out
@@ -376,7 +378,7 @@ PetscErrorCode VariationalForceCorrectedT(const Params &par, const StateLayout &
         const PetscReal Oj = lp.Q(j, qOmega), rhoj = lp.Q(j, qRho);
         PetscReal w[3];
         W(vj, kd, lp.Q(j, qVpP), Oj, w);
-        const PetscReal wm = wt * mj * kd.F / (Oj * rhoj * rhoj * mu0);
+        const PetscReal wm = mj * kd.F / (Oj * rhoj * rhoj * mu0);
         const PetscReal B2j = Bj[0] * Bj[0] + Bj[1] * Bj[1] + Bj[2] * Bj[2], Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
         for (int l = 0; l < 3; ++l) a[l] -= w[l] + wm * (Bj[l] * Bjr - 0.5 * B2j * rhat[l]);
       }
@@ -387,148 +389,6 @@ PetscErrorCode VariationalForceCorrectedT(const Params &par, const StateLayout &
     MatTVec(vp + 18, Y, gy);  // G_p^T Y_p
     PetscReal *Fp = rates + p * nv;
     for (int k = 0; k < 3; ++k) Fp[iv + k] += a[k] - (gy[k] + by[k]) / mp;
-  }
-  PetscFunctionReturn(0);
-}
-
-// The pair form of E_mag (-mhd_vp_pair_weight; planar 2D: A = A_z e_z, B = B_ext + curl A'):
-//   E_mag = sum_i E_i,  E_i = c_i S_i,  S_i = sum_j m_j dA_ij^2 G(r_ij, h_i),  c_i = (d + 2) m_i/(2 mu0 rho_i^2),
-// dA_ij = A_z,i - A_z,j of the whole potential A_z = A'_z + B_ext,x y - B_ext,y x, and G the radial function with
-// dG/dr = (dW/dr)/r^2, G = 0 at the kernel's edge: G(r, h) = sigma h^-(d+2) gamma(q), gamma(q) = -int_q^R f'(s)/s^2 ds
-// (PairTable). For a linear A_z, E_i -> (m_i/rho_i) |B|^2/(2 mu0). In 2D the pseudo-Lorenz rate keeps A_z on its particle,
-// so each dA_ij is constant along the motion and E_mag depends on the positions through r_ij, h_i and rho_i only: the
-// force is central,
-//   m_p dv_p/dt = -sum_j [m_j c_p dA^2 G'_p + (lambda_p/Omega_p) m_j F_p + m_p c_j dA^2 G'_j + (lambda_j/Omega_j) m_p F_j] rhat_pj,
-//   lambda_i = dE_i/drho_i = -2 E_i/rho_i + c_i h'_i sum_j m_j dA_ij^2 dG_ij/dh,   h' = -h/(d rho),
-// with drho_i = (1/Omega_i) sum_j m_j F_ij rhat.d(x_i - x_j) (grad-h). Since dA_ij^2/r^2 -> |B|^2 - (B.rhat)^2, each pair's
-// force is sum_j m_j F_ij [|B|^2/2 - (B.rhat)^2]-like: the Maxwell stress of B = curl A with the pair's own difference of
-// A_z for B.rhat, and one radial profile F for both parts. The derivation is ours. The ghosts receive c and lambda (vpx).
-template <class K>
-class PairTable {
- public:
-  static const PairTable &Get() {
-    static const PairTable t;
-    return t;
-  }
-  // gamma(q) and dgamma/dq of the cubic Hermite interpolant (its derivative, so that force and energy agree exactly)
-  void Eval(double q, double &g, double &dg) const {
-    if (q >= K::radius) {
-      g = dg = 0;
-      return;
-    }
-    int k = (int)(kN * std::sqrt(q / K::radius));
-    if (k < 1) {  // below the first node (q < R/N^2): held at its value
-      g = g_[1], dg = 0;
-      return;
-    }
-    if (k >= kN) k = kN - 1;
-    const double a = q_[k], hq = q_[k + 1] - a, t = (q - a) / hq, t2 = t * t, t3 = t2 * t;
-    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
-    g = h00 * g_[k] + h10 * hq * d_[k] + h01 * g_[k + 1] + h11 * hq * d_[k + 1];
-    dg = ((6 * t2 - 6 * t) * (g_[k] - g_[k + 1]) + (3 * t2 - 4 * t + 1) * hq * d_[k] + (3 * t2 - 2 * t) * hq * d_[k + 1]) / hq;
-  }
-
- private:
-  static constexpr int kN = 4096;  // nodes q_k = R (k/N)^2
-  double q_[kN + 1], g_[kN + 1], d_[kN + 1];
-  PairTable() {
-    static const double x5[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
-    static const double w5[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
-    for (int k = 0; k <= kN; ++k) q_[k] = K::radius * (double)k * k / ((double)kN * kN);
-    g_[kN] = 0;
-    for (int k = kN; k >= 1; --k) {
-      d_[k] = K::df(q_[k]) / (q_[k] * q_[k]);
-      if (k == 1) break;
-      const double a = q_[k - 1], b = q_[k], c = 0.5 * (b - a), m = 0.5 * (a + b);
-      double I = 0;  // int_a^b f'(s)/s^2 ds (5-point Gauss-Legendre)
-      for (int n = 0; n < 5; ++n) {
-        const double s = m + c * x5[n];
-        I += w5[n] * K::df(s) / (s * s);
-      }
-      g_[k - 1] = g_[k] - c * I;
-    }
-    g_[0] = g_[1], d_[0] = 0;
-  }
-};
-
-// G, dG/dr and dG/dh at (r, h)
-template <class K>
-inline void PairG(int dim, PetscReal r, PetscReal h, PetscReal &G, PetscReal &Gr, PetscReal &Gh) {
-  const PetscReal hinv = 1.0 / h, q = r * hinv, c = K::sigma(dim) * IntPow(hinv, dim + 2);
-  double g, dg;
-  PairTable<K>::Get().Eval(q, g, dg);
-  G = c * g;
-  Gr = c * hinv * dg;
-  Gh = -c * hinv * ((dim + 2) * g + q * dg);
-}
-
-inline PetscReal PairwiseDeltaA(const PetscReal *Bext, PetscReal dAp, const PetscReal dx[3]) {
-  return dAp + Bext[0] * dx[1] - Bext[1] * dx[0];
-}
-
-// Y_p = dE_mag/dA'_p of the pair form: Y_p = 2 sum_j dA_pj (c_p m_j G_p + c_j m_p G_j) along e_z (added to Y).
-template <class K>
-void EnergyGradientPairwiseT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp, std::vector<PetscReal> &Y) {
-  const int dim = (int)par.dim;
-  const PetscReal *Bext = par.mhd.bg.Bext.data();
-  for (PetscInt p = 0; p < lp.nown; ++p) {
-    if (lp.Q(p, qFlag) != 0) continue;
-    const PetscReal hp = lp.Q(p, qH), mp = lp.Q(p, qM), cp = lp.vpx[lp.nvpx * p + kVpc], *xp = lp.X(p);
-    PetscReal y = 0;
-    SymmetricPairs<K>(par, nl, lp, p, [&](PetscInt j, PetscReal r, const PetscReal *rhat, bool in_p, bool in_j) {
-      const PetscReal dx[3] = {r * rhat[0], r * rhat[1], r * rhat[2]};
-      const PetscReal dA = PairwiseDeltaA(Bext, xp[lay.iA + 2] - lp.X(j)[lay.iA + 2], dx);
-      PetscReal s = 0, G, Gr, Gh;
-      if (in_p) {
-        PairG<K>(dim, r, hp, G, Gr, Gh);
-        s += cp * lp.Q(j, qM) * G;
-      }
-      if (in_j) {
-        PairG<K>(dim, r, lp.Q(j, qH), G, Gr, Gh);
-        s += lp.vpx[lp.nvpx * j + kVpc] * mp * G;
-      }
-      y += 2 * dA * s;
-    });
-    Y[3 * p + 2] += y;
-  }
-}
-
-template <class K>
-PetscErrorCode PairwiseForceT(const Params &par, const StateLayout &lay, const NeighbourList &nl, const LocalParticles &lp, PetscReal *rates) {
-  PetscFunctionBegin;
-  const int dim = (int)par.dim;
-  const PetscInt nv = lay.nvar, iA = lay.iA, iv = lay.iv;
-  const PetscReal mu0 = par.mhd.mu0, *Bext = par.mhd.bg.Bext.data(), wt = par.mhd.vp_pair;  // its share of the Maxwell stress
-  for (PetscInt p = 0; p < lp.nown; ++p) {
-    if (lp.Q(p, qFlag) != 0) continue;
-    const PetscReal *xp = lp.X(p), *Bp = lp.Bv(p), *clp = &lp.vpx[lp.nvpx * p + kVpc];
-    const PetscReal hp = lp.Q(p, qH), mp = lp.Q(p, qM), Op = lp.Q(p, qOmega), rhop = lp.Q(p, qRho);
-    const PetscReal B2p = Bp[0] * Bp[0] + Bp[1] * Bp[1] + Bp[2] * Bp[2];
-    PetscReal a[3] = {0, 0, 0};
-    SymmetricPairs<K>(par, nl, lp, p, [&](PetscInt j, PetscReal r, const PetscReal *rhat, bool in_p, bool in_j) {
-      const PetscReal dx[3] = {r * rhat[0], r * rhat[1], r * rhat[2]}, mj = lp.Q(j, qM);
-      const PetscReal dA = PairwiseDeltaA(Bext, xp[iA + 2] - lp.X(j)[iA + 2], dx), dA2 = dA * dA;
-      PetscReal s = 0, G, Gr, Gh;  // dE/dx_p along rhat, over m_p
-      if (in_p) {  // with the Maxwell stress at h_p taken out
-        PairG<K>(dim, r, hp, G, Gr, Gh);
-        const PetscReal F = K::sigma(dim) * IntPow(1.0 / hp, dim + 1) * K::df(r / hp);
-        s += mj / mp * (clp[0] * dA2 * Gr + clp[1] / Op * F);
-        const PetscReal wm = wt * mj * F / (Op * rhop * rhop * mu0), Bpr = Bp[0] * rhat[0] + Bp[1] * rhat[1] + Bp[2] * rhat[2];
-        for (int l = 0; l < 3; ++l) a[l] -= wm * (Bp[l] * Bpr - 0.5 * B2p * rhat[l]);
-      }
-      if (in_j) {  // with the Maxwell stress at h_j taken out
-        const PetscReal hj = lp.Q(j, qH), Oj = lp.Q(j, qOmega), rhoj = lp.Q(j, qRho), *Bj = lp.Bv(j), *clj = &lp.vpx[lp.nvpx * j + kVpc];
-        PairG<K>(dim, r, hj, G, Gr, Gh);
-        const PetscReal F = K::sigma(dim) * IntPow(1.0 / hj, dim + 1) * K::df(r / hj);
-        s += clj[0] * dA2 * Gr + clj[1] / Oj * F;
-        const PetscReal wm = wt * mj * F / (Oj * rhoj * rhoj * mu0);
-        const PetscReal B2j = Bj[0] * Bj[0] + Bj[1] * Bj[1] + Bj[2] * Bj[2], Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
-        for (int l = 0; l < 3; ++l) a[l] -= wm * (Bj[l] * Bjr - 0.5 * B2j * rhat[l]);
-      }
-      for (int l = 0; l < 3; ++l) a[l] -= s * rhat[l];
-    });
-    PetscReal *Fp = rates + p * nv;
-    for (int k = 0; k < 3; ++k) Fp[iv + k] += a[k];
   }
   PetscFunctionReturn(0);
 }
@@ -559,15 +419,9 @@ PetscErrorCode FieldVPT(const Params &par, const StateLayout &lay, const Neighbo
   const PetscReal *Bext = par.mhd.bg.Bext.data();
   const bool eulerian = par.kin.flow != KinematicFlow::None && par.kin.fixed;
   const bool variational = par.mhd.vp_force == VpForce::Variational, corrected = par.mhd.vp_curl == VpCurl::Corrected;
-  const bool pairwise = variational && par.mhd.vp_pair > 0;
-  const PetscReal wpair = par.mhd.vp_pair;
   const int dim = (int)par.dim;
-  if (pairwise) ResizeTight(lp.emag, lp.nown);
-  else lp.emag.clear();
-  // U, V, G of the corrected curl for its variational force (then a, b, lambda of the pair form) and for the exact
-  // heating of the artificial resistivity
-  const bool uvg = corrected && (variational || par.mhd.ar != ArSwitch::None);
-  lp.nvpx = uvg ? kVpc + (pairwise ? kVpp : 0) : 0;
+  // the corrected curl's U (and V, G) for the exact heating of the artificial resistivity (and the variational force)
+  lp.nvpx = !corrected ? 0 : variational ? kVpUVG : par.mhd.ar != ArSwitch::None ? kVpU : 0;
   ResizeTight(lp.vpx, lp.nvpx * lp.nloc);
   for (PetscInt i = 0; i < lp.nown; ++i) {
     const PetscReal *si = &lp.S[i * nv], *Ai = si + iA, *vi = si + iv;
@@ -576,10 +430,6 @@ PetscErrorCode FieldVPT(const Params &par, const StateLayout &lay, const Neighbo
     PetscReal G[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, Gv[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, gphi[3] = {0, 0, 0};
     PetscReal dSdh[3] = {0, 0, 0}, d2wdh2 = 0;  // variational force: dS_i/dh_i and sum_j m_j d^2W_ij/dh^2
     PetscReal K1[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, K2[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};  // (corrected)
-    PetscReal Sp = 0, Dp = 0;  // pair form: S_i and sum_j m_j dA_ij^2 dG_ij/dh
-    if (pairwise)
-      PetscCheck(Ai[0] == 0 && Ai[1] == 0 && vi[2] == 0 && Bext[2] == 0, PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP,
-                 "-mhd_vp_pair_weight needs a planar field and flow (A' = A'_z e_z, v_z = 0, B_ext in the plane)");
     const PetscReal hi = lp.Q(i, qH);
     GatherPairs<K>(par, nl, lp, i, [&](PetscInt j, PetscReal r, const PetscReal *dx, PetscReal F, PetscReal) {
       const PetscReal *sj = &lp.S[j * nv], *Aj = sj + iA;
@@ -592,13 +442,6 @@ PetscErrorCode FieldVPT(const Params &par, const StateLayout &lay, const Neighbo
         if constexpr (Lorenz) gphi[k] += wk * (phii - sj[iphi]);
         else
           for (int l = 0; l < 3; ++l) Gv[k][l] += wk * (vi[l] - sj[iv + l]);
-      }
-      if (pairwise) {
-        PetscReal Gp, Gr, Gh;
-        PairG<K>(dim, r, hi, Gp, Gr, Gh);
-        const PetscReal dA = PairwiseDeltaA(Bext, Ai[2] - Aj[2], dx), w = lp.Q(j, qM) * dA * dA;
-        Sp += w * Gp;
-        Dp += w * Gh;
       }
       if (variational) {
         const KernelDerivs kd = KernelAt<K>(dim, r, hi);
@@ -650,17 +493,10 @@ PetscErrorCode FieldVPT(const Params &par, const StateLayout &lay, const Neighbo
       rt[l] = s - gphi[l];
     }
     rt[3] = G[0][0] + G[1][1] + G[2][2];
-    if (uvg) {
-      const PetscReal P = CorrectedUV(par, lp, i, C, G, K1, K2, pairwise ? 1 - wpair : 1, &lp.vpx[lp.nvpx * i]);
+    if (lp.nvpx > 0) {
+      const PetscReal P = CorrectedUV(par, lp, i, C, G, K1, K2, lp.nvpx, &lp.vpx[lp.nvpx * i]);
       if (variational) lp.Q(i, qVpP) = P;
     } else if (variational) lp.Q(i, qVpP) = VariationalP<K>(par, lp, i, dSdh, d2wdh2);
-    if (pairwise) {  // wpair times E_i, c_i and lambda_i = dE_i/drho_i of the pair form (PairwiseForceT)
-      const PetscReal rho = lp.Q(i, qRho), ci = wpair * (dim + 2) * lp.Q(i, qM) / (2 * par.mhd.mu0 * rho * rho);
-      const PetscReal Ei = ci * Sp, B2 = B[0] * B[0] + B[1] * B[1] + B[2] * B[2];
-      PetscReal *cl = &lp.vpx[lp.nvpx * i + kVpc];
-      cl[0] = ci, cl[1] = -2 * Ei / rho - ci * hi / (dim * rho) * Dp;
-      lp.emag[i] = Ei + (1 - wpair) * lp.Q(i, qM) * B2 / (2 * par.mhd.mu0 * rho);
-    }
   }
   PetscFunctionReturn(0);
 }
@@ -741,21 +577,15 @@ PetscErrorCode RatesVP(const Params &par, const StateLayout &lay, const Neighbou
     if (lay.iphi >= 0) Fi[lay.iphi] = -(ch * ch * lp.prate[4 * i + 3] + ch * lp.S[i * lay.nvar + lay.iphi] / lp.Q(i, qH));
   }
   const bool variational = par.mhd.vp_force == VpForce::Variational, ar = par.mhd.ar != ArSwitch::None;
-  const bool pairwise = variational && par.mhd.vp_pair > 0;
   if (variational || ar)
     PetscCall(kernels::Dispatch(par.kernel, [&](auto k) {
       using K = decltype(k);
       std::vector<PetscReal> Y;
-      const bool corrected = lp.nvpx >= kVpc;  // the corrected curl's U, V, G (-mhd_vp_curl corrected)
+      const bool corrected = lp.nvpx > 0;  // the corrected curl's U (-mhd_vp_curl corrected)
       if (corrected) EnergyGradientCorrectedT<K>(par, nl, lp, Y);
       else EnergyGradientAT<K>(par, nl, lp, Y);
-      // (the curl's Y in its force: the pair form has none, its dA_ij being constant along the motion)
       if (variational && corrected) PetscCall(VariationalForceCorrectedT<K>(par, lay, nl, lp, Y.data(), rates));
       else if (variational) PetscCall(VariationalForceVPT<K>(par, lay, nl, lp, Y.data(), rates));
-      if (pairwise) {
-        EnergyGradientPairwiseT<K>(par, lay, nl, lp, Y);
-        PetscCall(PairwiseForceT<K>(par, lay, nl, lp, rates));
-      }
       if (ar) PetscCall(DissipationVPT<K>(par, lay, nl, lp, Y.data(), rates));
       return PetscErrorCode(0);
     }));

@@ -28,7 +28,6 @@ struct LocalParticles {
   std::vector<PetscReal> kb;    // nloc * 2 individual time steps: the bin k and the step just completed (0: inactive)
   std::vector<PetscReal> vpx;   // nloc * nvpx what the force of a vector potential needs of each neighbour (mhd/potentials.cpp)
   PetscInt nvpx = 0;
-  std::vector<PetscReal> emag;  // nown magnetic energy of each particle where it is not m|B|^2/(2 mu0 rho) (-mhd_vp_force pairwise)
   PetscReal ch = 0;             // cleaning wave speed of this evaluation
   PetscReal sigma_clean = 0;    // psi decay constant: tau = h/(sigma_clean c_h)
   const PetscReal *BBase() const { return iBS >= 0 ? S.data() + iBS : B.data(); }

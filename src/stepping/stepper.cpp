@@ -67,7 +67,7 @@ PetscErrorCode Stepper::SetFromOptions(PetscBool help) {
                  "-ts_leapfrog_individual with -av_switch cd10 is not supported (its switch update is per global step); use mm97 or none");
       // The potentials' field pass takes the active particles; an inactive one shows the B of its last
       // evaluation. The variational force and the smoothing of B need every neighbour's fresh field.
-      PetscCheck(!par_.mhd.on || par_.mhd.formulation != Formulation::VectorPotential || (par_.mhd.vp_force == VpForce::Maxwell && !par_.mhd.vp_smooth),
+      PetscCheck(!par_.mhd.on || par_.mhd.formulation != Formulation::VectorPotential || (par_.mhd.vp_force != VpForce::Variational && !par_.mhd.vp_smooth),
                  m_.comm, PETSC_ERR_SUP,
                  "-ts_leapfrog_individual with -mhd_vp_force variational or -mhd_vp_smooth is not supported (they need every neighbour's field at each evaluation); use the default force and no smoothing");
       PetscCheck(dt_max_ >= 0, m_.comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_leapfrog_dt_max %g must not be negative (0: -output_dt)", (double)dt_max_);

@@ -745,8 +745,9 @@ potentials_ar)
   #  - with -mhd_vp_curl difference its heating equals the magnetic energy it removes: |dE_tot/dt with tp13 - without|
   #    / |its dE_mag/dt|: 1.9e-9 (t = 0) and 0 to print precision (t = 0.2) measured, bound 1e-6. The earlier heating from
   #    |B_i - B_j|^2 missed by 1.2% at t = 0 and 8% at t = 0.2;
-  #  - with -mhd_vp_curl corrected (as shipped, -mhd_ar const) Y is still the difference curl's: 3.7% at t = 0.2
-  #    measured, bound 0.1;
+  #  - with -mhd_vp_curl corrected (as shipped, -mhd_ar const) Y is the corrected curl's (U of every neighbour in the
+  #    halo): 1.1e-9 at t = 0 and 0 to print precision at t = 0.2 measured, bound 1e-6 (Y of the difference curl, used
+  #    before: 3.7% at t = 0.2);
   #  - it removes magnetic energy at the rate of the B scheme's resistivity: at t = 0 dE_mag/dt = -5.78e-3 against
   #    -6.08e-3 for -mhd_formulation b (ratio 0.95), bound [0.8, 1.25].
   # It acts in a run: E_mag(0.5) with tp13 over without, -nx 32: 0.908 measured, bound 0.98.
@@ -763,9 +764,12 @@ potentials_ar)
     check "$lab difference curl: |dE_tot/dt(tp13) - dE_tot/dt(none)| / |resistive dE_mag/dt|" $(mismatch $t1 $t0 $m1 $m0) "<" 1e-6
     [ "$lab" = "t = 0" ] && rvp=$(awk -v a=$m1 -v b=$m0 'BEGIN{print a-b}')
   done
-  run $ER -restart $W/s/snap_00001.h5 -mhd_ar const; read -r m1 e1 < <(rates field); read -r a1 t1 < <(rates all)
-  run $ER -restart $W/s/snap_00001.h5 -mhd_ar none; read -r m0 e0 < <(rates field); read -r a0 t0 < <(rates all)
-  check "t = 0.2 corrected curl: |dE_tot/dt(const) - dE_tot/dt(none)| / |resistive dE_mag/dt|" $(mismatch $t1 $t0 $m1 $m0) "<" 0.1
+  for st in "t = 0:" "t = 0.2:-restart $W/s/snap_00001.h5"; do
+    lab=${st%%:*}; rs=${st#*:}
+    run $ER $rs -mhd_ar const; read -r m1 e1 < <(rates field); read -r a1 t1 < <(rates all)
+    run $ER $rs -mhd_ar none; read -r m0 e0 < <(rates field); read -r a0 t0 < <(rates all)
+    check "$lab corrected curl: |dE_tot/dt(const) - dE_tot/dt(none)| / |resistive dE_mag/dt|" $(mismatch $t1 $t0 $m1 $m0) "<" 1e-6
+  done
   run $B/tests/energy_rate -options_file $(dirname $0)/../../options/orszag_tang.opts -nx 32 -quiet -sph_htol 1e-12 -er_eps 1e-5 -output_dir $W/erb -mhd_ar tp13
   rb=$(awk '$1=="field"{print $4}' $W/log)
   check "t = 0: resistive dE_mag/dt, vector potential / B scheme (at least)" $(awk -v a=$rvp -v b=$rb 'BEGIN{printf "%.4f", a/b}') ">" 0.8

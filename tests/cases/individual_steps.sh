@@ -17,10 +17,12 @@
 #    (dedner), 3.4e-4/4.2e-4 (none); div B ratio 0.98, 0.99, 1.05; energy 3.2e-4, 3.0e-4, 2.5e-4;
 #  - the potential formulations (an inactive particle shows the B of its last evaluation): 2D
 #    Orszag-Tang at nx 64 to t = 0.5, orszag_tang_vp.opts as shipped (vector potential, corrected
-#    curl, alpha_B = 1) and the Euler potentials (-mhd_ep_diss 1), individual against global steps:
-#    rho along y = 0.3125 differs by L1 / mean 0.0103 (vector potential; bound 0.03) and 0.0294
-#    (Euler potentials; bound 0.06), the largest energy change over the run 8.3e-3 and 7.7e-3
-#    (global 8.5e-3 and 7.7e-3; bound 1.2e-2, that of case.vp_orszag_tang), 1.46 and 1.43 times
+#    curl, alpha_B = 1; with individual steps the resistive heating takes Y of the difference curl,
+#    an inactive neighbour having no fresh U of the corrected one) and the Euler potentials
+#    (-mhd_ep_diss 1), individual against global steps: rho along y = 0.3125 differs by L1 / mean
+#    0.0083 (vector potential; bound 0.03) and 0.0294 (Euler potentials; bound 0.06), the largest
+#    energy change over the run 8.3e-3 and 7.7e-3 (global 8.6e-3 and 7.7e-3; bound 1.2e-2, that of
+#    case.vp_orszag_tang), 1.47 and 1.43 times
 #    fewer particle evaluations (at least 1.3); the vector potential at nx 32 on 1, 2 and 4 ranks
 #    agrees to 1e-10 after 4 blocks (measured 2e-14; 3.7e-9 while a halo rebuilt after a density
 #    pass, which some rank counts need and others not, still wrote its h into the h guess's

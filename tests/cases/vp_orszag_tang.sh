@@ -3,10 +3,11 @@
 # against the B formulation of options/orszag_tang.opts at -nx 64:
 #   vp_orszag_tang.sh BUILD_DIR
 # Density along y = 0.3125 at t = 0.5 (spmhd-render --profile x, 256 points): L1 difference over the mean
-# 0.038 measured (0.063 at -nx 128, where B's own change from -nx 64 is 0.063), bound 0.06. Total energy
+# 0.033 measured (0.068 at -nx 128, where B's own change from -nx 64 is 0.053), bound 0.06. Total energy
 # (etot + eclean of diagnostics.csv), vector potential (Maxwell-stress force, not the derivative of
-# E_mag(B = curl A): docs/vector_potential.md): +4.6e-3 at t = 0.5, bound 8e-3, and 8.5e-3 at most over the
-# run (t = 0.32), bound 1.2e-2; the B formulation 2.3e-5, bound 1e-4.
+# E_mag(B = curl A): docs/vector_potential.md): +1.1e-3 at t = 0.5 (4.6e-3 with the heating of the difference
+# curl's Y, before), bound 4e-3, and 8.6e-3 at most over the run (t = 0.32), bound 1.2e-2; the B formulation
+# 1.4e-5, bound 1e-4.
 source "$(dirname "$0")/common.sh"
 # |etot + eclean - first| / first: at the last row (final) or the largest over the rows (max)
 energy() { awk -F, -v w=$2 'NR==2{e=$7+$13} NR>1{d=($7+$13-e)/e; if(d<0)d=-d; if(d>m)m=d} END{printf "%.4e", w=="max"?m:d}' "$1/diagnostics.csv"; }
@@ -18,6 +19,6 @@ check "final time, vector potential" $(awk -F, 'END{print $2}' $W/vp/diagnostics
 check "rho along y = 0.3125, vector potential vs B: L1 / mean" \
   $(paste -d, $W/b.csv $W/vp.csv | awk -F, 'NR>1{d=$2-$4; a+=d<0?-d:d; m+=$2} END{printf "%.4f", a/m}') "<" 0.06
 check "|total energy change|, B formulation, largest" $(energy $W/b max) "<" 1e-4
-check "|total energy change| at t = 0.5, vector potential" $(energy $W/vp final) "<" 8e-3
+check "|total energy change| at t = 0.5, vector potential" $(energy $W/vp final) "<" 4e-3
 check "|total energy change|, vector potential, largest over the run" $(energy $W/vp max) "<" 1.2e-2
 exit $fail
