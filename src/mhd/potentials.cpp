@@ -22,6 +22,13 @@ inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c[3]) {
   c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+// The Maxwell stress of the force pass along a pair, per unit weight: B (B.rhat) - |B|^2 rhat/2 (the variational
+// forces take it out pair by pair).
+inline void MaxwellPair(const PetscReal *B, const PetscReal rhat[3], PetscReal out[3]) {
+  const PetscReal B2 = B[0] * B[0] + B[1] * B[1] + B[2] * B[2], Br = B[0] * rhat[0] + B[1] * rhat[1] + B[2] * rhat[2];
+  for (int l = 0; l < 3; ++l) out[l] = B[l] * Br - 0.5 * B2 * rhat[l];
+}
+
 // ---- b: the direct-B scheme (induction equation in the force pass) ----
 void SlotsB(const Params &par, StateLayout *lay) {
   lay->iB = lay->Add(par.mhd.induction == Induction::B ? "B" : "B_over_rho", 3);
@@ -188,7 +195,6 @@ PetscErrorCode VariationalForceVPT(const Params &par, const StateLayout &lay, co
     if (lp.Q(p, qFlag) != 0) continue;
     const PetscReal *xp = lp.X(p), *Ap = xp + iA, *Bp = lp.Bv(p);
     const PetscReal hp = lp.Q(p, qH), mp = lp.Q(p, qM), Op = lp.Q(p, qOmega), rhop = lp.Q(p, qRho), Pp = lp.Q(p, qVpP), Qp = Qh(p);
-    const PetscReal B2p = Bp[0] * Bp[0] + Bp[1] * Bp[1] + Bp[2] * Bp[2];
     const PetscReal *Y = &Yall[3 * p];
     PetscReal Tp[3], a[3] = {0, 0, 0}, G[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     EnergyWeight(par, lp, p, Tp);
@@ -206,8 +212,9 @@ PetscErrorCode VariationalForceVPT(const Params &par, const StateLayout &lay, co
         Cross(dA, Tp, c);
         Hc(kd, c, w);
         const PetscReal s = Qp * kd.dFdh + Pp / Op * kd.F, wm = mj * kd.F / (Op * rhop * rhop * mu0);
-        const PetscReal Bpr = Bp[0] * rhat[0] + Bp[1] * rhat[1] + Bp[2] * rhat[2];
-        for (int l = 0; l < 3; ++l) a[l] -= mj / mp * (w[l] + s * rhat[l]) + wm * (Bp[l] * Bpr - 0.5 * B2p * rhat[l]);
+        PetscReal mw[3];
+        MaxwellPair(Bp, rhat, mw);
+        for (int l = 0; l < 3; ++l) a[l] -= mj / mp * (w[l] + s * rhat[l]) + wm * mw[l];
         for (int kk = 0; kk < 3; ++kk)
           for (int l = 0; l < 3; ++l) G[kk][l] += mj * kd.F * rhat[kk] * dA[l];
       }
@@ -219,8 +226,9 @@ PetscErrorCode VariationalForceVPT(const Params &par, const StateLayout &lay, co
         Cross(mdA, Tj, c);
         Hc(kd, c, w);
         const PetscReal s = Qh(j) * kd.dFdh + lp.Q(j, qVpP) / Oj * kd.F, wm = mj * kd.F / (Oj * rhoj * rhoj * mu0);
-        const PetscReal B2j = Bj[0] * Bj[0] + Bj[1] * Bj[1] + Bj[2] * Bj[2], Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
-        for (int l = 0; l < 3; ++l) a[l] += w[l] - s * rhat[l] - wm * (Bj[l] * Bjr - 0.5 * B2j * rhat[l]);
+        PetscReal mw[3];
+        MaxwellPair(Bj, rhat, mw);
+        for (int l = 0; l < 3; ++l) a[l] += w[l] - s * rhat[l] - wm * mw[l];
       }
     });
     // G_kl = d_k A'_l = (1/(Omega_p rho_p)) sum_j m_j (A'_j - A'_p)_l grad_k W (the field pass's difference gradient)
@@ -350,7 +358,6 @@ PetscErrorCode VariationalForceCorrectedT(const Params &par, const StateLayout &
     if (lp.Q(p, qFlag) != 0) continue;
     const PetscReal *xp = lp.X(p), *Ap = xp + iA, *Bp = lp.Bv(p), *vp = &lp.vpx[lp.nvpx * p];
     const PetscReal hp = lp.Q(p, qH), mp = lp.Q(p, qM), Op = lp.Q(p, qOmega), rhop = lp.Q(p, qRho), Pp = lp.Q(p, qVpP);
-    const PetscReal B2p = Bp[0] * Bp[0] + Bp[1] * Bp[1] + Bp[2] * Bp[2];
     PetscReal a[3] = {0, 0, 0};
     SymmetricPairs<K>(par, nl, lp, p, [&](PetscInt j, PetscReal r, const PetscReal *rhat, bool in_p, bool in_j) {
       const PetscReal *xj = lp.X(j), *Aj = xj + iA, *Bj = lp.Bv(j), hj = lp.Q(j, qH), mj = lp.Q(j, qM), *vj = &lp.vpx[lp.nvpx * j];
@@ -370,8 +377,10 @@ PetscErrorCode VariationalForceCorrectedT(const Params &par, const StateLayout &
         const KernelDerivs kd = KernelAt<K>(dim, r, hp);
         PetscReal w[3];
         W(vp, kd, Pp, Op, w);
-        const PetscReal wm = mj * kd.F / (Op * rhop * rhop * mu0), Bpr = Bp[0] * rhat[0] + Bp[1] * rhat[1] + Bp[2] * rhat[2];
-        for (int l = 0; l < 3; ++l) a[l] -= mj / mp * w[l] + wm * (Bp[l] * Bpr - 0.5 * B2p * rhat[l]);
+        const PetscReal wm = mj * kd.F / (Op * rhop * rhop * mu0);
+        PetscReal mw[3];
+        MaxwellPair(Bp, rhat, mw);
+        for (int l = 0; l < 3; ++l) a[l] -= mj / mp * w[l] + wm * mw[l];
       }
       if (in_j) {  // +w_jp, and the Maxwell stress at h_j taken out
         const KernelDerivs kd = KernelAt<K>(dim, r, hj);
@@ -379,8 +388,9 @@ PetscErrorCode VariationalForceCorrectedT(const Params &par, const StateLayout &
         PetscReal w[3];
         W(vj, kd, lp.Q(j, qVpP), Oj, w);
         const PetscReal wm = mj * kd.F / (Oj * rhoj * rhoj * mu0);
-        const PetscReal B2j = Bj[0] * Bj[0] + Bj[1] * Bj[1] + Bj[2] * Bj[2], Bjr = Bj[0] * rhat[0] + Bj[1] * rhat[1] + Bj[2] * rhat[2];
-        for (int l = 0; l < 3; ++l) a[l] -= w[l] + wm * (Bj[l] * Bjr - 0.5 * B2j * rhat[l]);
+        PetscReal mw[3];
+        MaxwellPair(Bj, rhat, mw);
+        for (int l = 0; l < 3; ++l) a[l] -= w[l] + wm * mw[l];
       }
     });
     const PetscReal *Y = &Yall[3 * p];
