@@ -12,9 +12,9 @@ namespace spmhd {
 
 namespace {
 
-// LocalParticles::vpx of the corrected curl (3 x 3 matrices, row-major): U for the heating of the artificial resistivity,
-// U, V and G for the variational force (CorrectedUV)
-constexpr PetscInt kVpU = 9, kVpUVG = 27;
+// LocalParticles::vpx of the corrected curl (3 x 3 matrices, row-major): for the heating of the artificial resistivity,
+// the first dim rows of U (the others are 0); for the variational force, U, V and G (CorrectedUV)
+constexpr PetscInt kVpUVG = 27;
 
 inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -280,7 +280,7 @@ inline bool InverseMoment(int dim, const PetscReal M[3][3], PetscReal C[3][3]) {
 // K1 = sum_j m_j dF_ij/dh rhat (A'_i - A'_j)^T, K2 = sum_j m_j dF_ij/dh rhat (x_i - x_j)^T, h' = -h/(d rho), and
 // drho_i = (1/Omega_i) sum_j m_j F_ij rhat.d(x_i - x_j) (grad-h). The ghosts receive U, V (and G) in LocalParticles::vpx.
 // The derivation is ours, on the pattern of Price (2010, MNRAS 401, 1475, sec. 3) with the gradient of Bonet & Lok (1999).
-// Stores U_i (width kVpU) or U_i, V_i, G_i (kVpUVG) at out and returns P_i.
+// Stores the first width/3 rows of U_i (width 3 dim; returns 0) or U_i, V_i, G_i (kVpUVG; returns P_i) at out.
 PetscReal CorrectedUV(const Params &par, const LocalParticles &lp, PetscInt i, const PetscReal C[3][3], const PetscReal G[3][3],
                       const PetscReal K1[3][3], const PetscReal K2[3][3], PetscInt width, PetscReal *out) {
   const PetscReal *B = lp.Bv(i), rho = lp.Q(i, qRho), m = lp.Q(i, qM), mu0 = par.mhd.mu0;
@@ -288,28 +288,33 @@ PetscReal CorrectedUV(const Params &par, const LocalParticles &lp, PetscInt i, c
   for (int l = 0; l < 3; ++l) T[l] = m * B[l] / (mu0 * rho);
   L[0][0] = L[1][1] = L[2][2] = 0;  // Lambda_kl = eps_mkl T_m
   L[1][2] = T[0], L[2][1] = -T[0], L[2][0] = T[1], L[0][2] = -T[1], L[0][1] = T[2], L[1][0] = -T[2];
-  PetscReal UK1 = 0, VK2 = 0;
   for (int k = 0; k < 3; ++k)
     for (int l = 0; l < 3; ++l) {
       U[k][l] = 0;
       for (int n = 0; n < 3; ++n) U[k][l] += C[n][k] * L[n][l];
+      if (3 * k + l < width) out[3 * k + l] = U[k][l];
     }
+  if (width < kVpUVG) return 0;  // (U only: the heating)
+  PetscReal UK1 = 0, VK2 = 0;
   for (int k = 0; k < 3; ++k)
     for (int l = 0; l < 3; ++l) {
       V[k][l] = 0;
       for (int n = 0; n < 3; ++n) V[k][l] += U[k][n] * G[l][n];
       UK1 += U[k][l] * K1[k][l];
       VK2 += V[k][l] * K2[k][l];
-      out[3 * k + l] = U[k][l];
-      if (width == kVpUVG) out[9 + 3 * k + l] = V[k][l], out[18 + 3 * k + l] = G[k][l];
+      out[9 + 3 * k + l] = V[k][l], out[18 + 3 * k + l] = G[k][l];
     }
   const PetscReal e = 0.5 * (T[0] * B[0] + T[1] * B[1] + T[2] * B[2]), hp = -lp.Q(i, qH) / (par.dim * rho);
   return hp * (UK1 - VK2) - e / rho;
 }
 
-// y = X^T v for a row-major 3 x 3 X
-inline void MatTVec(const PetscReal *X, const PetscReal v[3], PetscReal y[3]) {
-  for (int l = 0; l < 3; ++l) y[l] = X[l] * v[0] + X[3 + l] * v[1] + X[6 + l] * v[2];
+// y = X^T v for a row-major 3 x 3 X of which the first n rows are stored (the others are 0)
+inline void MatTVec(const PetscReal *X, const PetscReal v[3], PetscReal y[3], int n = 3) {
+  for (int l = 0; l < 3; ++l) {
+    y[l] = 0;
+    for (int k = 0; k < 3; ++k)
+      if (k < n) y[l] += X[3 * k + l] * v[k];
+  }
 }
 // y = X v for a row-major 3 x 3 X
 inline void MatVec(const PetscReal *X, const PetscReal v[3], PetscReal y[3]) {
@@ -331,12 +336,12 @@ void EnergyGradientCorrectedT(const Params &par, const NeighbourList &nl, const 
       PetscReal y[3];
       if (in_p) {
         const PetscReal Fp = sigma * IntPow(1.0 / hp, dim + 1) * K::df(r / hp) * lp.Q(j, qM);
-        MatTVec(Up, rhat, y);
+        MatTVec(Up, rhat, y, dim);
         for (int l = 0; l < 3; ++l) Yp[l] += Fp * y[l];
       }
       if (in_j) {
         const PetscReal hj = lp.Q(j, qH), Fj = sigma * IntPow(1.0 / hj, dim + 1) * K::df(r / hj) * mp;
-        MatTVec(&lp.vpx[lp.nvpx * j], rhat, y);
+        MatTVec(&lp.vpx[lp.nvpx * j], rhat, y, dim);
         for (int l = 0; l < 3; ++l) Yp[l] += Fj * y[l];
       }
     });
@@ -431,7 +436,7 @@ PetscErrorCode FieldVPT(const Params &par, const StateLayout &lay, const Neighbo
   const bool variational = par.mhd.vp_force == VpForce::Variational, corrected = par.mhd.vp_curl == VpCurl::Corrected;
   const int dim = (int)par.dim;
   // the corrected curl's U (and V, G) for the exact heating of the artificial resistivity (and the variational force)
-  lp.nvpx = !corrected ? 0 : variational ? kVpUVG : par.mhd.ar != ArSwitch::None ? kVpU : 0;
+  lp.nvpx = !corrected ? 0 : variational ? kVpUVG : par.mhd.ar != ArSwitch::None ? 3 * dim : 0;
   ResizeTight(lp.vpx, lp.nvpx * lp.nloc);
   for (PetscInt i = 0; i < lp.nown; ++i) {
     const PetscReal *si = &lp.S[i * nv], *Ai = si + iA, *vi = si + iv;

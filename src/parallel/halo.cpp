@@ -263,12 +263,26 @@ PetscErrorCode Halo::SelectAll() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const {
+PetscErrorCode Halo::BcastBegin(PetscInt k, PetscReal *local) const {
   PetscFunctionBegin;
   MPI_Datatype unit;
   PetscCall(Unit(k, &unit));
   PetscCall(PetscSFBcastBegin(Sf(), unit, local, local, MPI_REPLACE));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Halo::BcastEnd(PetscInt k, PetscReal *local) const {
+  PetscFunctionBegin;
+  MPI_Datatype unit;
+  PetscCall(Unit(k, &unit));
   PetscCall(PetscSFBcastEnd(Sf(), unit, local, local, MPI_REPLACE));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Halo::Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const {
+  PetscFunctionBegin;
+  PetscCall(BcastBegin(k, local));
+  PetscCall(BcastEnd(k, local));
   if (shift_offset >= 0) {
     auto shift = [&](PetscInt g) {
       PetscReal *y = local + (nown_ + g) * k + shift_offset;

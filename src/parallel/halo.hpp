@@ -44,6 +44,10 @@ class Halo {
   // Fill ghost records (k reals each) of `local` (size (nown + nghost) * k) from the owned ones.
   // If shift_offset >= 0, the ghost's periodic shift is added to reals [shift_offset, +3).
   PetscErrorCode Bcast(PetscInt k, PetscReal *local, PetscInt shift_offset) const;
+  // Bcast in two halves, without the shift, so that the exchanges of several arrays overlap: BcastBegin on
+  // each, then BcastEnd on each (with the same k and array).
+  PetscErrorCode BcastBegin(PetscInt k, PetscReal *local) const;
+  PetscErrorCode BcastEnd(PetscInt k, PetscReal *local) const;
   // Only the reals [c0, c0 + nc) of each row of k (the rest of the ghosts' rows stays as it was),
   // the shift added to [shift_offset, +3) of those (>= 0); every ghost.
   PetscErrorCode BcastColumns(PetscInt k, PetscInt c0, PetscInt nc, PetscReal *local, PetscInt shift_offset = -1) const;

@@ -727,9 +727,12 @@ PetscErrorCode Rhs::MagneticFieldLocal(bool compact) {
   }
   MhdSignalSpeeds(par_, lp_);
   PetscCall(PetscLogEventBegin(ev.halo, 0, 0, 0, 0));
-  PetscCall(halo_.Bcast(kNq, lp_.q.data(), -1));
-  if (!direct) PetscCall(halo_.Bcast(3, lp_.B.data(), -1));
-  if (lp_.nvpx > 0) PetscCall(halo_.Bcast(lp_.nvpx, lp_.vpx.data(), -1));
+  PetscCall(halo_.BcastBegin(kNq, lp_.q.data()));  // the three exchanges overlap
+  if (!direct) PetscCall(halo_.BcastBegin(3, lp_.B.data()));
+  if (lp_.nvpx > 0) PetscCall(halo_.BcastBegin(lp_.nvpx, lp_.vpx.data()));
+  PetscCall(halo_.BcastEnd(kNq, lp_.q.data()));
+  if (!direct) PetscCall(halo_.BcastEnd(3, lp_.B.data()));
+  if (lp_.nvpx > 0) PetscCall(halo_.BcastEnd(lp_.nvpx, lp_.vpx.data()));
   PetscCall(PetscLogEventEnd(ev.halo, 0, 0, 0, 0));
   PetscCall(MhdCleaningSpeed(comm_, par_, lp_));
   lp_.sigma_clean = MhdCleanSigma(par_);
