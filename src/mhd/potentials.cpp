@@ -105,7 +105,7 @@ inline KernelDerivs KernelAt(int dim, PetscReal r, PetscReal h) {
 
 // -mhd_vp_force variational: the force is -grad_x of E_mag = sum_i m_i |B_i|^2/(2 mu0 rho_i) with B_i = B_ext + S_i/(Omega_i rho_i),
 // S_i = sum_j m_j grad_i W_ij(h_i) x (A'_j - A'_i), rho_i, h_i = h(rho_i) and Omega_i of the grad-h density pass, and the
-// variation of A' that its pseudo-Lorenz rate gives (delta A' = G^T delta x + delta x x B_ext, G_kl = d_k A'_l), so that
+// variation of A' that its pseudo-Lorenz rate gives (delta A' = G delta x + delta x x B_ext, G_kl = d_k A'_l), so that
 // the ideal equations conserve E_kin + E_int + E_mag up to the gauge term -grad phi (zero in 2D, where A = A_z e_z).
 // Per particle, with T_i = dE/dS_i = m_i B_i/(mu0 Omega_i rho_i^2), e_i = m_i |B_i|^2/(2 mu0 rho_i),
 // b_i = m_i B_i.(B_i - B_ext)/(mu0 rho_i), h' = dh/drho = -h/(d rho), h'' = h (1 + d)/(d rho)^2 along h(rho),
@@ -530,9 +530,9 @@ PetscErrorCode FieldVP(const Params &par, const StateLayout &lay, const Neighbou
 // (eta_art Laplacian A is the Coulomb-gauge form of eta_art Laplacian B), in gather form,
 //   dA'_i/dt += (rho_i/2) alpha_B,i sum_j m_j v_sig,B (A'_i - A'_j) F_i/(Omega_i rhobar_ij^2),
 // v_sig,B = |v_ij x r_hat|, F_i = dW/dr(h_i) <= 0, with the heating that returns exactly the magnetic energy it
-// removes: du_i/dt = -Y_i.(dA'_i/dt)/m_i, Y_i = dE_mag/dA'_i (EnergyGradientAT). Y is that of the difference curl;
-// with -mhd_vp_curl corrected it needs the ghosts' moment matrices, which they do not have, so there the heating is
-// that of the difference curl (within 1-13% of the energy removed, docs/vector_potential.md). alpha_B,i = -mhd_ar_alpha (const) or
+// removes: du_i/dt = -Y_i.(dA'_i/dt)/m_i, Y_i = dE_mag/dA'_i of the curl in use (EnergyGradientAT, or with -mhd_vp_curl
+// corrected EnergyGradientCorrectedT from the neighbours' U; in an evaluation of individual steps with inactive
+// particles, whose U is not fresh, that of the difference curl). alpha_B,i = -mhd_ar_alpha (const) or
 // the Tricco & Price (2013) switch min(h_i |grad B|_i/|B_i|, -mhd_ar_alpha) (tp13) with grad B by the difference
 // gradient of B = curl A.
 template <class K>

@@ -710,8 +710,9 @@ PetscErrorCode Rhs::MagneticFieldLocal(bool compact) {
   const bool direct = par_.mhd.formulation == Formulation::B;
   if (compact && !direct) {
     PetscCall(fo.field(par_, lay_, nl_, lc_));
-    // An inactive neighbour has no fresh U of the corrected curl (LocalParticles::vpx): the heating of the artificial
-    // resistivity then takes Y of the difference curl (-mhd_vp_force variational, which needs them all, is refused here).
+    // An inactive neighbour has no fresh U of the corrected curl (LocalParticles::vpx): in this evaluation the heating of
+    // the artificial resistivity takes Y of the difference curl (-mhd_vp_force variational, which needs them all, is
+    // refused with individual steps).
     lc_.nvpx = lp_.nvpx = 0;
     for (PetscInt c = 0; c < lc_.nown; ++c) std::copy_n(&lc_.B[3 * c], 3, &lp_.B[3 * perm_[c]]);
   } else PetscCall(fo.field(par_, lay_, nl_, lp_));

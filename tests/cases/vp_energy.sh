@@ -9,8 +9,10 @@
 #  - the 3D slab (-dim 3 -nx 16 -nz 8, t = 0.1) with v_z and A'_x, A'_y added (-er_perturb 0.05, a field and flow
 #    that are not planar, so that A' moves and the term Y.(G + [B_ext x]) of the force acts): 6.7e-2 (Maxwell)
 #    against 8.6e-9 (variational), same bounds;
-#  - the variational force of the corrected curl (-mhd_vp_curl corrected, as shipped): 2.5e-9 (2D t = 0.2) and 3.0e-9
-#    (3D, not planar), same bound.
+#  - the variational force of the corrected curl (-mhd_vp_curl corrected, as shipped): 2.5e-9 (2D t = 0.2) and 2.9e-9
+#    (3D, not planar), same bound; with -mhd_ar const 2.5e-9 and 2.8e-9, same bound;
+#  - the heating of -mhd_ar const with the corrected curl (Maxwell stress) returns what the resistivity removes:
+#    |dE_tot/dt with const - without| / |its dE_mag/dt| = 0 to print precision in 2D and 3D, bound 1e-6.
 # Whole run to t = 0.5 with the variational force, -nx 32, -mhd_ar const as shipped: |E_tot(0.5)/E_tot(0) - 1|
 # = 4.7e-4 (difference curl) and 1.8e-4 (corrected curl) measured (the leapfrog's error), bound 1e-3 (Maxwell stress:
 # 2.4e-2). (Both are unstable here: E_mag(0.5) = 0.024 and 0.030 against 0.045 with the Maxwell stress;
@@ -33,6 +35,16 @@ for c in "2D t = 0.2:$OT -restart $W/s2/snap_00001.h5" "3D t = 0.1, not planar:$
     run $MPI -n 2 $ER $o -mhd_ar none -sph_htol 1e-12 -er_eps 1e-5 -mhd_vp_force variational -mhd_vp_curl $c -output_dir $W/er
     check "$lab: |dE_tot/dt| / E_tot, variational force, $c curl" $(abs $(rel)) "<" 1e-7
   done
+  # with the artificial resistivity (-mhd_ar const) and the corrected curl: the variational force (U, V, G of
+  # every neighbour), and the Maxwell stress, whose heating alone takes U (its first dim rows)
+  run $MPI -n 2 $ER $o -mhd_ar const -sph_htol 1e-12 -er_eps 1e-5 -mhd_vp_force variational -mhd_vp_curl corrected -output_dir $W/er
+  check "$lab: |dE_tot/dt| / E_tot, variational force, corrected curl, -mhd_ar const" $(abs $(rel)) "<" 1e-7
+  run $MPI -n 2 $ER $o -mhd_ar const -sph_htol 1e-12 -er_eps 1e-5 -mhd_vp_curl corrected -output_dir $W/er
+  read -r m1 t1 < <(awk '$1=="field"{m=$4} $1=="all"{t=$6} END{print m, t}' $W/log)
+  run $MPI -n 2 $ER $o -mhd_ar none -sph_htol 1e-12 -er_eps 1e-5 -mhd_vp_curl corrected -output_dir $W/er
+  read -r m0 t0 < <(awk '$1=="field"{m=$4} $1=="all"{t=$6} END{print m, t}' $W/log)
+  check "$lab: corrected curl, |dE_tot/dt(const) - dE_tot/dt(none)| / |resistive dE_mag/dt|" \
+    $(awk -v a=$t1 -v b=$t0 -v m=$m1 -v n=$m0 'BEGIN{d=a-b; r=m-n; printf "%.3e", (d<0?-d:d)/(r<0?-r:r)}') "<" 1e-6
 done
 for c in difference corrected; do
   run $MPI -n 2 $BIN $OT -output_dt 0.5 -mhd_vp_force variational -mhd_vp_curl $c -output_dir $W/v$c
